@@ -1,0 +1,1 @@
+"""The ``openmobile`` command line: the entry layer above flows (nothing imports it)."""

@@ -1,0 +1,52 @@
+"""What every command shares: the effective settings, read once, and a console."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.console import Console
+
+from openmobile_core.config import Settings, load_config
+from openmobile_core.errors import ConfigError, OpenMobileError
+
+console = Console()
+err_console = Console(stderr=True)
+
+
+@dataclass
+class AppContext:
+    config_path: Path | None = None
+    overrides: dict[str, Any] = field(default_factory=dict)
+    _settings: Settings | None = None
+
+    def settings(self, **extra: Any) -> Settings:
+        """Load (once per set of flags) and return the effective settings; exit 2 on a bad config."""
+        if extra:
+            return _load(self.config_path, {**self.overrides, **extra})
+        if self._settings is None:
+            self._settings = _load(self.config_path, self.overrides)
+        return self._settings
+
+
+def _load(path: Path | None, overrides: dict[str, Any]) -> Settings:
+    try:
+        return load_config(path, overrides, dict(os.environ))
+    except ConfigError as exc:
+        err_console.print(f"[red]configuration error[/red]\n{exc}", highlight=False)
+        raise typer.Exit(2) from None
+
+
+def ctx_of(ctx: typer.Context) -> AppContext:
+    obj = ctx.find_root().obj
+    if not isinstance(obj, AppContext):
+        raise RuntimeError("CLI context not initialised")
+    return obj
+
+
+def fail(exc: OpenMobileError | str, code: int = 1) -> typer.Exit:
+    err_console.print(f"[red]error:[/red] {exc}", highlight=False)
+    return typer.Exit(code)

@@ -1,0 +1,151 @@
+"""Root of the ``openmobile`` CLI: global options and sub-command registration."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import click
+import typer
+import yaml
+from rich.table import Table
+from typer.core import TyperGroup
+
+from openmobile_cli.context import AppContext, console, ctx_of
+from openmobile_core.config import redacted
+from openmobile_core.store import Store
+from openmobile_core.store.runs import RunRepo
+
+GLOBAL_OPTIONS = ("--config", "-c", "--data-dir", "--seed")
+
+
+class GlobalOptionsGroup(TyperGroup):
+    """Accept the global options anywhere on the line (``openmobile status --data-dir D``)."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        hoisted: list[str] = []
+        rest: list[str] = []
+        i = 0
+        while i < len(args):
+            arg = args[i]
+            name = arg.split("=", 1)[0]
+            if arg == "--":
+                rest.extend(args[i:])
+                break
+            if name in GLOBAL_OPTIONS:
+                if "=" in arg:
+                    hoisted.append(arg)
+                else:
+                    hoisted.extend(args[i : i + 2])
+                    i += 1
+            else:
+                rest.append(arg)
+            i += 1
+        return super().parse_args(ctx, hoisted + rest)
+
+
+app = typer.Typer(
+    cls=GlobalOptionsGroup,
+    name="openmobile",
+    help="OpenMobile Factory: explore Android apps, build environment memory, synthesize tasks, "
+    "roll out trajectories and export training data.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+config_app = typer.Typer(help="Inspect the effective configuration.", no_args_is_help=True)
+app.add_typer(config_app, name="config")
+
+
+@app.callback()
+def root(
+    ctx: typer.Context,
+    config: Annotated[
+        Path | None,
+        typer.Option("--config", "-c", help="openmobile.yaml to read", envvar="OPENMOBILE_CONFIG"),
+    ] = None,
+    data_dir: Annotated[
+        Path | None, typer.Option("--data-dir", help="where the DuckDB file and blobs live")
+    ] = None,
+    seed: Annotated[int | None, typer.Option("--seed", help="run seed")] = None,
+) -> None:
+    ctx.obj = AppContext(config_path=config, overrides={"data_dir": data_dir, "seed": seed})
+
+
+@config_app.command("show")
+def config_show(
+    ctx: typer.Context,
+    as_json: Annotated[bool, typer.Option("--json", help="print JSON instead of YAML")] = False,
+) -> None:
+    """Print the effective configuration (defaults ← file ← env ← flags), secrets redacted."""
+    data = redacted(ctx_of(ctx).settings())
+    if as_json:
+        typer.echo(json.dumps(data, indent=2))
+    else:
+        typer.echo(yaml.safe_dump(data, sort_keys=False))
+
+
+@app.command()
+def status(
+    ctx: typer.Context,
+    run: Annotated[str | None, typer.Option("--run", help="only this run")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
+) -> None:
+    """One row per shard: run, stage, app, status, attempts, last error."""
+    settings = ctx_of(ctx).settings()
+    with Store(settings.data_dir) as store:
+        shards = RunRepo(store).shards(run_id=run)
+    if as_json:
+        typer.echo(
+            json.dumps(
+                [
+                    {
+                        "run": s.run_id,
+                        "stage": s.stage,
+                        "app": s.app,
+                        "slice": s.slice,
+                        "status": s.status,
+                        "attempts": s.attempts,
+                        "last_error": s.last_error,
+                    }
+                    for s in shards
+                ]
+            )
+        )
+        return
+    if not shards:
+        console.print("no shards yet" + (f" for run {run!r}" if run else ""))
+        return
+    table = Table(title="shards")
+    for column in ("run", "stage", "app", "slice", "status", "attempts", "last error"):
+        table.add_column(column)
+    colors = {"done": "green", "failed": "red", "running": "yellow", "pending": "white"}
+    for s in shards:
+        table.add_row(
+            s.run_id,
+            s.stage,
+            s.app,
+            s.slice,
+            f"[{colors.get(s.status, 'white')}]{s.status}[/]",
+            str(s.attempts),
+            (s.last_error or "")[:80],
+        )
+    console.print(table)
+
+
+def _register() -> None:
+    from openmobile_cli import commands_run
+
+    commands_run.register(app)
+
+
+_register()
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

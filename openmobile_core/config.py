@@ -1,0 +1,301 @@
+"""The one configuration model (paper defaults), loaded once at the entry from YAML, env and flags.
+
+Precedence, lowest first: defaults → ``openmobile.yaml`` → ``OPENMOBILE_…`` environment variables
+(nested with ``__``, e.g. ``OPENMOBILE_EXPLORE__STEPS=12``) → CLI flags. Only entry points (the CLI,
+flow entry functions) call ``load_config``; the core receives the frozen result.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic_settings import BaseSettings, PydanticBaseSettingsSource, SettingsConfigDict
+
+from openmobile_core.errors import ConfigError
+
+ROLES: tuple[str, ...] = (
+    "annotator",
+    "generator",
+    "judge",
+    "expert",
+    "learner",
+    "monitor",
+    "rewriter",
+    "text_input",
+)
+OFFLINE = "offline"
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ModelConfig(_Section):
+    """One role's model: a litellm model string (or ``offline``) and how to call it."""
+
+    model: str = OFFLINE
+    api_base: str | None = None
+    api_key_env: str | None = Field(default=None, description="name of the env var holding the key")
+    temperature: float = Field(default=0.0, ge=0, le=2)
+    max_tokens: int = Field(default=4096, gt=0)
+    timeout: float = Field(default=120.0, gt=0)
+    max_concurrency: int = Field(default=8, gt=0, le=1024)
+    max_retries: int = Field(default=5, ge=0, le=20)
+    max_image_side: int = Field(default=1280, ge=64)
+    reasks: int = Field(default=2, ge=0, le=5)
+
+    @property
+    def is_offline(self) -> bool:
+        return self.model == OFFLINE
+
+
+class ModelsConfig(_Section):
+    annotator: ModelConfig = ModelConfig()
+    generator: ModelConfig = ModelConfig()
+    judge: ModelConfig = ModelConfig()
+    expert: ModelConfig = ModelConfig()
+    learner: ModelConfig = ModelConfig()
+    monitor: ModelConfig = ModelConfig()
+    rewriter: ModelConfig = ModelConfig()
+    text_input: ModelConfig = ModelConfig()
+
+    def role(self, name: str) -> ModelConfig:
+        if name not in ROLES:
+            raise ConfigError(f"unknown model role {name!r}; roles are {', '.join(ROLES)}")
+        return getattr(self, name)
+
+
+class SimConfig(_Section):
+    """Simulated-phone options (latency model and fault injection are off by default)."""
+
+    latency: bool = False
+    latency_scale: float = Field(default=1.0, ge=0)
+    disconnect_rate: float = Field(default=0.0, ge=0, le=1)
+    crash_rate: float = Field(default=0.0, ge=0, le=1)
+    anr_rate: float = Field(default=0.0, ge=0, le=1)
+    bad_hierarchy_rate: float = Field(default=0.0, ge=0, le=1)
+    blank_screenshot_rate: float = Field(default=0.0, ge=0, le=1)
+
+
+class DevicesConfig(_Section):
+    spec: str = Field(default="sim:2", description="sim:N | adb:SERIAL,… | adb:auto")
+    reset: Literal["snapshot", "app_data", "pm_clear", "emulator_snapshot"] = "snapshot"
+    health_timeout: float = Field(default=10.0, gt=0)
+    quarantine_after: int = Field(default=3, ge=1)
+    stable_timeout: float = Field(default=5.0, gt=0)
+    call_timeout: float = Field(default=20.0, gt=0)
+    sim: SimConfig = SimConfig()
+
+    @field_validator("spec")
+    @classmethod
+    def _spec_shape(cls, value: str) -> str:
+        kind, _, rest = value.partition(":")
+        if kind not in ("sim", "adb") or not rest:
+            raise ValueError("expected 'sim:N', 'adb:SERIAL,…' or 'adb:auto'")
+        if kind == "sim" and (not rest.isdigit() or int(rest) < 1):
+            raise ValueError("sim:N needs a positive device count")
+        return value
+
+
+class ExploreConfig(_Section):
+    sessions_per_app: int = Field(default=10, ge=1)
+    steps: int = Field(default=10, ge=1, le=1000)
+    policy: Literal["random", "frontier"] = "random"
+    element_weight: float = Field(default=10.0, ge=0)
+    scroll_weight: float = Field(default=3.0, ge=0)
+    back_weight: float = Field(default=3.0, ge=0)
+    long_press_ratio: float = Field(default=0.1, ge=0, le=1)
+    apps: str = "all"
+
+
+class MemoryConfig(_Section):
+    phash_size: int = Field(default=16, ge=4, le=64)
+    similarity_threshold: float = Field(default=0.95, gt=0, le=1)
+    per_app: bool = True
+    mask_status_bar: bool = False
+    embedding_model: str = "all-MiniLM-L6-v2"
+    embedding_batch_size: int = Field(default=64, ge=1)
+    diversity_threshold: float = Field(default=0.8, gt=0, le=1)
+    long_term_k: int = Field(default=30, ge=0)
+    predecessors: int = Field(default=1, ge=0)
+    successors: int = Field(default=3, ge=0)
+
+
+class SynthesisConfig(_Section):
+    min_tasks_per_screen: int = Field(default=1, ge=1)
+    max_tasks_per_screen: int = Field(default=3, ge=1)
+    min_clarity: int = Field(default=4, ge=1, le=5)
+    min_reasonableness: int = Field(default=4, ge=1, le=5)
+    dedup_threshold: float = Field(default=0.8, gt=0, le=1)
+    cap_per_app: int = Field(default=100, ge=1)
+
+
+class RolloutConfig(_Section):
+    strategy: Literal["expert", "self_evolution", "random_switch", "error_intervention"] = (
+        "error_intervention"
+    )
+    max_steps: int = Field(default=30, ge=1)
+    switch_probability: float = Field(default=0.5, ge=0, le=1)
+    min_expert_steps: int = Field(default=3, ge=1)
+    max_interventions: int = Field(default=2, ge=0)
+
+
+class ExportConfig(_Section):
+    format: Literal["llamafactory"] = "llamafactory"
+    dataset_name: str = "openmobile"
+    rewrite_reasoning: bool = True
+
+
+class Settings(BaseSettings):
+    """Effective configuration of one invocation."""
+
+    model_config = SettingsConfigDict(
+        env_prefix="OPENMOBILE_",
+        env_nested_delimiter="__",
+        extra="forbid",
+        frozen=True,
+    )
+
+    data_dir: Path = Path("openmobile-data")
+    seed: int = 0
+    devices: DevicesConfig = DevicesConfig()
+    models: ModelsConfig = ModelsConfig()
+    explore: ExploreConfig = ExploreConfig()
+    memory: MemoryConfig = MemoryConfig()
+    synthesis: SynthesisConfig = SynthesisConfig()
+    rollout: RolloutConfig = RolloutConfig()
+    export: ExportConfig = ExportConfig()
+
+    @classmethod
+    def settings_customise_sources(
+        cls,
+        settings_cls: type[BaseSettings],
+        init_settings: PydanticBaseSettingsSource,
+        env_settings: PydanticBaseSettingsSource,
+        dotenv_settings: PydanticBaseSettingsSource,
+        file_secret_settings: PydanticBaseSettingsSource,
+    ) -> tuple[PydanticBaseSettingsSource, ...]:
+        # Flags (init) beat env, env beats the YAML file, which _load merges into init below.
+        return (init_settings, env_settings)
+
+    @property
+    def db_path(self) -> Path:
+        return self.data_dir / "openmobile.duckdb"
+
+
+def _deep_merge(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for key, value in top.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: config file not found") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read config file: {exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping, got {type(data).__name__}")
+    return data
+
+
+def _env_overrides(env: dict[str, str]) -> dict[str, Any]:
+    """``OPENMOBILE_A__B=v`` → ``{"a": {"b": v}}`` so that env can beat the file key by key."""
+    out: dict[str, Any] = {}
+    for name, value in env.items():
+        if not name.startswith("OPENMOBILE_") or name == "OPENMOBILE_CONFIG":
+            continue
+        parts = name[len("OPENMOBILE_") :].lower().split("__")
+        node = out
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                break
+        else:
+            node[parts[-1]] = value
+    return out
+
+
+def _describe(exc: ValidationError, origin: str) -> str:
+    lines = []
+    for err in exc.errors():
+        key = ".".join(str(p) for p in err["loc"]) or "(top level)"
+        problem = err["msg"]
+        if err["type"] == "extra_forbidden":
+            problem = "unknown key"
+        lines.append(f"{origin}: {key}: {problem}")
+    return "\n".join(lines)
+
+
+def load_config(
+    path: Path | None = None,
+    overrides: dict[str, Any] | None = None,
+    env: dict[str, str] | None = None,
+) -> Settings:
+    """Load the effective settings. Raises ``ConfigError`` naming file, key and problem."""
+    env = dict(os.environ) if env is None else env
+    if path is None and env.get("OPENMOBILE_CONFIG"):
+        path = Path(env["OPENMOBILE_CONFIG"])
+    if path is None and Path("openmobile.yaml").is_file():
+        path = Path("openmobile.yaml")
+    file_data = _read_yaml(path) if path is not None else {}
+    env_data = _env_overrides(env)
+    flags = {k: v for k, v in (overrides or {}).items() if v is not None}
+    origin = str(path) if path is not None else "configuration"
+    # Validate layer by layer so an error names where the bad value came from.
+    try:
+        Settings.model_validate(file_data)
+    except ValidationError as exc:
+        raise ConfigError(_describe(exc, origin)) from None
+    merged = _deep_merge(_deep_merge(file_data, env_data), _nest(flags))
+    try:
+        return Settings.model_validate(merged)
+    except ValidationError as exc:
+        raise ConfigError(_describe(exc, "environment/flags (OPENMOBILE_… or --option)")) from None
+
+
+def _nest(flat: dict[str, Any]) -> dict[str, Any]:
+    """``{"explore.steps": 5}`` → ``{"explore": {"steps": 5}}``."""
+    out: dict[str, Any] = {}
+    for key, value in flat.items():
+        node = out
+        parts = key.split(".")
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = value
+    return out
+
+
+_SECRET_WORDS = ("key", "token", "secret", "password")
+
+
+def redacted(settings: Settings) -> dict[str, Any]:
+    """The settings as plain data with anything secret-looking masked (env var *names* stay)."""
+
+    def scrub(value: Any, key: str = "") -> Any:
+        if isinstance(value, dict):
+            return {k: scrub(v, k) for k, v in value.items()}
+        if isinstance(value, list):
+            return [scrub(v, key) for v in value]
+        lowered = key.lower()
+        if value and any(w in lowered for w in _SECRET_WORDS) and not lowered.endswith("_env"):
+            return "***"
+        return value
+
+    return scrub(settings.model_dump(mode="json"))

@@ -1,0 +1,87 @@
+"""Typed error hierarchy; every error says whether retrying the same work may succeed."""
+
+from __future__ import annotations
+
+
+class OpenMobileError(Exception):
+    """Base of every error the factory raises on purpose.
+
+    ``transient`` drives retries: a transient error (a lost device, a rate limit, a timeout)
+    may succeed on retry; a permanent one (bad config, malformed input) will not.
+    """
+
+    transient: bool = False
+
+    def __init__(self, message: str, *, transient: bool | None = None) -> None:
+        super().__init__(message)
+        if transient is not None:
+            self.transient = transient
+
+    @property
+    def message(self) -> str:
+        return str(self)
+
+
+class ConfigError(OpenMobileError):
+    """Invalid configuration: a bad file, key or value."""
+
+
+class StoreError(OpenMobileError):
+    """The store cannot do what was asked (schema mismatch, constraint, locked file)."""
+
+
+class BlobCorruptError(StoreError):
+    """A blob's bytes do not match the content hash in its name."""
+
+
+class BlobNotFoundError(StoreError):
+    """A blob referenced by a row is missing from the blob folder."""
+
+
+class HierarchyParseError(OpenMobileError):
+    """An accessibility hierarchy dump could not be parsed."""
+
+
+class ActionError(OpenMobileError):
+    """An action is invalid (unknown type, missing or out-of-range argument) or cannot be parsed."""
+
+
+class DeviceError(OpenMobileError):
+    """A device operation failed."""
+
+
+class DeviceDisconnectedError(DeviceError):
+    """The device went away (adb lost, server killed, emulator crashed); retry on another lease."""
+
+    transient = True
+
+
+class DeviceTimeoutError(DeviceError):
+    """A device call did not answer within its timeout."""
+
+    transient = True
+
+
+class ScreenNotStableError(DeviceError):
+    """The screen kept changing past the stability bound."""
+
+    transient = True
+
+
+class NoDeviceAvailableError(DeviceError):
+    """The pool has no healthy device to lease."""
+
+    transient = True
+
+
+class ModelError(OpenMobileError):
+    """A model call failed after its retries."""
+
+
+class ModelOutputError(ModelError):
+    """A model reply never validated against its schema."""
+
+
+def is_transient(exc: BaseException) -> bool:
+    """Whether ``exc`` is worth retrying; unknown exceptions are not."""
+    return bool(getattr(exc, "transient", False))

@@ -1,0 +1,1 @@
+"""UI types: accessibility elements, hierarchy parsing and the mobile_use action space."""

@@ -82,6 +82,50 @@ class ModelOutputError(ModelError):
     """A model reply never validated against its schema."""
 
 
+class ModelRequestError(ModelError):
+    """A model request failed: after its retries (transient causes) or at once (a 4xx other than 429)."""
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        transient: bool | None = None,
+        status_code: int | None = None,
+        attempts: int = 0,
+    ) -> None:
+        super().__init__(message, transient=transient)
+        self.status_code = status_code
+        self.attempts = attempts
+
+
+class ModelRateLimitError(ModelRequestError):
+    """The provider kept answering 429 (rate limit or quota) through every retry."""
+
+    transient = True
+
+
+class ModelTimeoutError(ModelRequestError):
+    """The model did not answer within its timeout through every retry."""
+
+    transient = True
+
+
+class ModelServerError(ModelRequestError):
+    """5xx answers or connection failures through every retry."""
+
+    transient = True
+
+
+class ModelClientError(ModelRequestError):
+    """The provider rejected the request itself (bad request, auth, unknown model): retrying won't help."""
+
+    transient = False
+
+
+class ImageDecodeError(OpenMobileError):
+    """Bytes given as a screenshot are not a readable image."""
+
+
 def is_transient(exc: BaseException) -> bool:
     """Whether ``exc`` is worth retrying; unknown exceptions are not."""
     return bool(getattr(exc, "transient", False))

@@ -69,6 +69,10 @@ class Device(Protocol):
 
     def restore(self, token: bytes) -> None: ...
 
+    def reset_app(self, package: str, seed: int | None = None) -> None:
+        """Put ``package`` into a fresh episode state (sim: data from ``seed``; real: configured reset)."""
+        ...
+
     def ground_truth(self) -> GroundTruth | None:
         """Side-channel truth about the current screen; ``None`` on real devices."""
         ...

@@ -1,0 +1,139 @@
+"""``SimDevice``: the Device protocol over an in-process simulated phone, with latency and faults."""
+
+from __future__ import annotations
+
+import pickle
+import random
+import time
+
+from openmobile_core.config import SimConfig
+from openmobile_core.device.base import ForegroundApp, GroundTruth, Key
+from openmobile_core.device.stability import wait_until_stable
+from openmobile_core.errors import DeviceDisconnectedError
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.phone import LAUNCHER, SYSTEM, Phone
+from openmobile_core.sim.render import blank_png
+
+# Seconds per operation on a real emulator over adb, roughly; scaled by SimConfig.latency_scale.
+LATENCY = {
+    "screenshot": 0.12,
+    "hierarchy": 0.09,
+    "tap": 0.05,
+    "long_press": 1.0,
+    "swipe": 0.35,
+    "type_text": 0.12,
+    "press_key": 0.05,
+    "launch_app": 0.6,
+    "stop_app": 0.2,
+    "foreground": 0.03,
+}
+
+
+class SimDevice:
+    """An independent simulated phone; each instance has its own state, seed and fault stream."""
+
+    def __init__(self, serial: str = "sim-0", seed: int = 0, config: SimConfig | None = None) -> None:
+        self.serial = serial
+        self.seed = seed
+        self.config = config or SimConfig()
+        self.phone = Phone(seed=seed)
+        self._faults = random.Random(f"faults:{seed}:{serial}")
+        self._closed = False
+
+    # plumbing --------------------------------------------------------------------------------------
+    def _op(self, name: str) -> None:
+        if self._closed:
+            raise DeviceDisconnectedError(f"{self.serial}: device is closed")
+        if self.config.latency:
+            time.sleep(LATENCY[name] * self.config.latency_scale)  # simulated latency model
+        if self.config.disconnect_rate and self._faults.random() < self.config.disconnect_rate:
+            raise DeviceDisconnectedError(f"{self.serial}: device disconnected during {name} (injected)")
+
+    def _after_input(self) -> None:
+        package = self.phone.s.foreground
+        if package in (LAUNCHER, SYSTEM):
+            return
+        if self.config.crash_rate and self._faults.random() < self.config.crash_rate:
+            self.phone.crash(package)
+        elif self.config.anr_rate and self._faults.random() < self.config.anr_rate:
+            self.phone.anr(package)
+
+    # Device protocol ---------------------------------------------------------------------------------
+    def screen_size(self) -> tuple[int, int]:
+        return (T.WIDTH, T.HEIGHT)
+
+    def screenshot(self) -> bytes:
+        self._op("screenshot")
+        if self.config.blank_screenshot_rate and self._faults.random() < self.config.blank_screenshot_rate:
+            return blank_png()
+        return self.phone.screenshot()
+
+    def hierarchy(self) -> str:
+        self._op("hierarchy")
+        if self.config.bad_hierarchy_rate and self._faults.random() < self.config.bad_hierarchy_rate:
+            xml = self.phone.hierarchy()
+            return "" if self._faults.random() < 0.5 else xml[: len(xml) // 2]
+        return self.phone.hierarchy()
+
+    def tap(self, x: int, y: int) -> None:
+        self._op("tap")
+        self.phone.tap(int(x), int(y))
+        self._after_input()
+
+    def long_press(self, x: int, y: int, seconds: float = 1.0) -> None:
+        self._op("long_press")
+        self.phone.long_press(int(x), int(y))
+        self._after_input()
+
+    def swipe(self, x1: int, y1: int, x2: int, y2: int, seconds: float = 0.3) -> None:
+        self._op("swipe")
+        self.phone.swipe(int(x1), int(y1), int(x2), int(y2))
+        self._after_input()
+
+    def type_text(self, text: str) -> None:
+        self._op("type_text")
+        self.phone.type_text(text)
+
+    def clear_text(self) -> None:
+        self._op("type_text")
+        self.phone.clear_text()
+
+    def press_key(self, key: Key) -> None:
+        self._op("press_key")
+        self.phone.press_key(key)
+        self._after_input()
+
+    def launch_app(self, package: str) -> None:
+        self._op("launch_app")
+        self.phone.launch(package)
+
+    def stop_app(self, package: str) -> None:
+        self._op("stop_app")
+        self.phone.stop(package)
+
+    def foreground(self) -> ForegroundApp:
+        self._op("foreground")
+        package, activity = self.phone.foreground()
+        return ForegroundApp(package, activity)
+
+    def wait_until_stable(self, timeout: float = 5.0) -> str:
+        return wait_until_stable(self.hierarchy, timeout=timeout, poll=0.0)
+
+    def snapshot(self) -> bytes:
+        return pickle.dumps((self.phone.snapshot(), self._faults.getstate()))
+
+    def restore(self, token: bytes) -> None:
+        phone_state, fault_state = pickle.loads(token)
+        self.phone.restore(phone_state)
+        self._faults.setstate(fault_state)
+
+    def reset_app(self, package: str, seed: int | None = None) -> None:
+        """Close ``package`` and give it fresh data drawn from ``seed`` (per-session exploration state)."""
+        self.phone.reset_app(package, seed if seed is not None else 0)
+
+    def ground_truth(self) -> GroundTruth:
+        frame = self.phone.frame()
+        return GroundTruth(frame.state_id, frame.screen.template_id, frame.package, frame.functionality_ids)
+
+    def close(self) -> None:
+        self._closed = True

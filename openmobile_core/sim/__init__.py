@@ -1,0 +1,1 @@
+"""The embedded simulated phone: launcher, eight apps with typed state, renderer, XML, ground truth."""

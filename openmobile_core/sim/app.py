@@ -1,0 +1,167 @@
+"""How a simulated app is declared: typed state, screen templates with their functionalities, and the
+``Ctx`` a screen builds its views and handlers with."""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import datetime
+from typing import TYPE_CHECKING, Any, Literal
+
+from openmobile_core.sim.views import UI, Entry
+
+if TYPE_CHECKING:
+    from openmobile_core.sim.phone import Phone
+
+ScreenKind = Literal[
+    "home", "list", "detail", "form", "dialog", "menu", "picker", "settings", "search", "tabs", "grid"
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Functionality:
+    """One thing a user can do (``functionality``) or see as their content (``data``) on a screen."""
+
+    id: str
+    label: str
+    description: str
+    type: Literal["functionality", "data"] = "functionality"
+
+
+@dataclass(frozen=True, slots=True)
+class ScreenDef:
+    """A screen template: ``build`` lays out views; ``state_key`` names its salient visual state."""
+
+    app: str
+    id: str
+    title: str
+    kind: ScreenKind
+    activity: str
+    overlay: bool
+    build: Callable[[Ctx], None]
+    state_key: Callable[[Ctx], str] | None
+    functionalities: tuple[Functionality, ...]
+
+    @property
+    def template_id(self) -> str:
+        return f"{self.app}.{self.id}"
+
+
+class App:
+    """Base class of a simulated app. Subclasses set the class attributes, implement ``initial_state``
+    and register screens with the ``screen`` decorator on their instance in ``__init__``."""
+
+    package: str = ""
+    key: str = ""
+    label: str = ""
+    launch_screen: str = "main"
+    main_activity: str = ".MainActivity"
+    icon_color: tuple[int, int, int] = (26, 115, 232)
+
+    def __init__(self) -> None:
+        self.screens: dict[str, ScreenDef] = {}
+        self.register()
+
+    def register(self) -> None:
+        """Declare the app's screens (called once from ``__init__``)."""
+        raise NotImplementedError
+
+    def initial_state(self, rng: random.Random, now: datetime) -> Any:
+        """Fresh app data drawn from ``rng`` (seeded per phone, app and session)."""
+        raise NotImplementedError
+
+    def screen(
+        self,
+        id: str,
+        *,
+        title: str,
+        kind: ScreenKind,
+        funcs: list[tuple[str, str, str] | tuple[str, str, str, str]],
+        activity: str | None = None,
+        overlay: bool = False,
+        state_key: Callable[[Ctx], str] | None = None,
+    ) -> Callable[[Callable[[Ctx], None]], Callable[[Ctx], None]]:
+        """Register a template. ``funcs`` are (local id, label, description[, type]) tuples."""
+
+        def wrap(build: Callable[[Ctx], None]) -> Callable[[Ctx], None]:
+            functionalities = tuple(
+                Functionality(f"{self.key}.{id}.{f[0]}", f[1], f[2], f[3] if len(f) > 3 else "functionality")
+                for f in funcs
+            )
+            self.screens[id] = ScreenDef(
+                app=self.key,
+                id=id,
+                title=title,
+                kind=kind,
+                activity=activity or self.main_activity,
+                overlay=overlay,
+                build=build,
+                state_key=state_key,
+                functionalities=functionalities,  # type: ignore[arg-type]
+            )
+            return build
+
+        return wrap
+
+    def checkers(self) -> dict[str, Callable[..., bool]]:
+        """Named pure predicates ``fn(state, *args) -> bool`` over this app's state (see ``sim.checks``)."""
+        return {}
+
+
+class Ctx:
+    """What a screen's ``build`` sees: its layout helper, app state, stack entry and navigation."""
+
+    def __init__(self, phone: Phone, app: App, screen: ScreenDef, entry: Entry, ui: UI) -> None:
+        self.phone = phone
+        self.app = app
+        self.screen = screen
+        self.entry = entry
+        self.ui = ui
+        self.state = phone.app_state(app.package)
+        self._declared = {f.id for f in screen.functionalities}
+
+    # arguments and forms ---------------------------------------------------------------------------
+    def arg(self, name: str, default: Any = None) -> Any:
+        return self.entry.args.get(name, default)
+
+    def form(self, key: str, default: str = "") -> str:
+        return self.entry.form.get(key, default)
+
+    def set_form(self, key: str, value: str) -> None:
+        self.entry.form[key] = value
+
+    def set_arg(self, name: str, value: Any) -> None:
+        self.entry.args[name] = value
+
+    def f(self, local: str) -> str:
+        """The full functionality id for a local name declared on this screen (checked)."""
+        full = f"{self.app.key}.{self.screen.id}.{local}"
+        if full not in self._declared:
+            raise KeyError(f"{full} is not declared on screen {self.screen.template_id}")
+        return full
+
+    # navigation ------------------------------------------------------------------------------------
+    def push(self, screen: str, **args: Any) -> None:
+        self.phone.push(self.app.package, screen, **args)
+
+    def replace(self, screen: str, **args: Any) -> None:
+        self.phone.pop(self.app.package)
+        self.phone.push(self.app.package, screen, **args)
+
+    def pop(self) -> None:
+        self.phone.pop(self.app.package)
+
+    def pop_to(self, screen: str) -> None:
+        self.phone.pop_to(self.app.package, screen)
+
+    def back(self) -> Callable[[], None]:
+        """A handler that pops this screen (for 'Navigate up' and Cancel buttons)."""
+        return self.pop
+
+    def now(self) -> datetime:
+        return self.phone.now()
+
+    def go(self, screen: str, **args: Any) -> Callable[[], None]:
+        """A handler that pushes ``screen`` with ``args``."""
+        return lambda: self.push(screen, **args)

@@ -1,0 +1,412 @@
+"""Draw a composed frame as a 1080×2400 RGB PNG with Pillow (icons are shapes: no font glyphs needed)."""
+
+from __future__ import annotations
+
+import io
+from datetime import datetime
+
+from PIL import Image, ImageDraw
+
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.phone import Frame
+from openmobile_core.sim.views import View
+
+Color = tuple[int, int, int]
+
+LIGHT: dict[str, Color] = {
+    "bg": T.BG,
+    "surface": T.SURFACE,
+    "text": T.TEXT,
+    "text2": T.TEXT2,
+    "divider": T.DIVIDER,
+    "primary": T.PRIMARY,
+    "on_primary": T.ON_PRIMARY,
+    "card": (255, 255, 255),
+    "kb": T.KEYBOARD_BG,
+    "key": T.KEY_BG,
+    "off": T.SWITCH_OFF,
+    "status": (240, 240, 244),
+}
+DARK: dict[str, Color] = {
+    "bg": (18, 18, 22),
+    "surface": (36, 37, 42),
+    "text": (236, 236, 240),
+    "text2": (170, 172, 180),
+    "divider": (60, 62, 68),
+    "primary": (138, 180, 248),
+    "on_primary": (20, 20, 24),
+    "card": (44, 45, 50),
+    "kb": (40, 41, 46),
+    "key": (70, 72, 78),
+    "off": (110, 110, 116),
+    "status": (24, 24, 28),
+}
+
+
+class _Painter:
+    def __init__(self, img: Image.Image, pal: dict[str, Color]) -> None:
+        self.img = img
+        self.d = ImageDraw.Draw(img)
+        self.pal = pal
+
+    def text(
+        self,
+        rect,
+        text: str,
+        size: int,
+        color: Color,
+        *,
+        align: str = "left",
+        bold: bool = False,
+        valign: str = "center",
+    ) -> None:
+        if not text:
+            return
+        x1, y1, x2, y2 = rect
+        f = T.font(size)
+        lines = text.split("\n")
+        line_h = int(size * 1.25)
+        max_lines = max(1, (y2 - y1) // line_h)
+        lines = lines[:max_lines]
+        total = line_h * len(lines)
+        y = y1 + ((y2 - y1 - total) // 2 if valign == "center" else 8)
+        for line in lines:
+            line = _fit(line, size, x2 - x1)
+            w = f.getlength(line)
+            x = x1 if align == "left" else (x2 - w if align == "right" else x1 + (x2 - x1 - w) / 2)
+            self.d.text((x, y), line, font=f, fill=color)
+            if bold:
+                self.d.text((x + 1, y), line, font=f, fill=color)
+            y += line_h
+
+    def icon(self, rect, name: str, color: Color) -> None:
+        x1, y1, x2, y2 = rect
+        cx, cy = (x1 + x2) // 2, (y1 + y2) // 2
+        r = min(x2 - x1, y2 - y1) // 4
+        d = self.d
+        w = 7
+        if name == "back":
+            d.line([(cx + r, cy), (cx - r, cy)], fill=color, width=w)
+            d.line([(cx - r, cy), (cx, cy - r)], fill=color, width=w)
+            d.line([(cx - r, cy), (cx, cy + r)], fill=color, width=w)
+        elif name in ("plus", "add"):
+            d.line([(cx - r, cy), (cx + r, cy)], fill=color, width=w + 2)
+            d.line([(cx, cy - r), (cx, cy + r)], fill=color, width=w + 2)
+        elif name == "more":
+            for dy in (-r, 0, r):
+                d.ellipse([cx - 7, cy + dy - 7, cx + 7, cy + dy + 7], fill=color)
+        elif name == "search":
+            d.ellipse([cx - r, cy - r, cx + r // 3, cy + r // 3], outline=color, width=w)
+            d.line([(cx + r // 4, cy + r // 4), (cx + r, cy + r)], fill=color, width=w)
+        elif name in ("delete", "trash"):
+            d.rectangle([cx - r * 2 // 3, cy - r // 2, cx + r * 2 // 3, cy + r], outline=color, width=w - 2)
+            d.line([(cx - r, cy - r // 2 - 8), (cx + r, cy - r // 2 - 8)], fill=color, width=w - 2)
+        elif name == "edit":
+            d.line([(cx - r, cy + r), (cx + r, cy - r)], fill=color, width=w + 4)
+            d.line([(cx - r, cy + r), (cx - r + 4, cy + r - 14)], fill=color, width=4)
+        elif name in ("check", "done", "save"):
+            d.line(
+                [(cx - r, cy), (cx - r // 3, cy + r * 2 // 3), (cx + r, cy - r * 2 // 3)], fill=color, width=w
+            )
+        elif name in ("close", "clear"):
+            d.line([(cx - r, cy - r), (cx + r, cy + r)], fill=color, width=w)
+            d.line([(cx - r, cy + r), (cx + r, cy - r)], fill=color, width=w)
+        elif name == "star":
+            pts = []
+            import math
+
+            for i in range(10):
+                rad = r if i % 2 == 0 else r // 2
+                a = math.pi / 2 + i * math.pi / 5
+                pts.append((cx + rad * math.cos(a), cy - rad * math.sin(a)))
+            d.polygon(pts, outline=color, width=4)
+        elif name == "send":
+            d.polygon([(cx - r, cy - r), (cx + r, cy), (cx - r, cy + r), (cx - r // 2, cy)], fill=color)
+        elif name in ("person", "contact"):
+            d.ellipse([cx - r // 2, cy - r, cx + r // 2, cy], fill=color)
+            d.pieslice([cx - r, cy + 4, cx + r, cy + 2 * r], 180, 360, fill=color)
+        elif name in ("folder",):
+            d.rectangle([cx - r, cy - r // 2, cx + r, cy + r * 2 // 3], fill=color)
+            d.rectangle([cx - r, cy - r * 3 // 4, cx - r // 4, cy - r // 2], fill=color)
+        elif name in ("file", "note"):
+            d.rectangle([cx - r * 2 // 3, cy - r, cx + r * 2 // 3, cy + r], outline=color, width=5)
+            for k in (-1, 0, 1):
+                d.line([(cx - r // 3, cy + k * r // 3), (cx + r // 3, cy + k * r // 3)], fill=color, width=3)
+        elif name in ("clock", "alarm", "timer"):
+            d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=w - 2)
+            d.line([(cx, cy), (cx, cy - r * 2 // 3)], fill=color, width=5)
+            d.line([(cx, cy), (cx + r // 2, cy)], fill=color, width=5)
+        elif name in ("calendar", "event"):
+            d.rectangle([cx - r, cy - r * 3 // 4, cx + r, cy + r], outline=color, width=5)
+            d.line([(cx - r, cy - r // 4), (cx + r, cy - r // 4)], fill=color, width=5)
+        elif name in ("settings", "gear"):
+            d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=w + 3)
+            d.ellipse([cx - r // 3, cy - r // 3, cx + r // 3, cy + r // 3], fill=color)
+        elif name in ("phone", "call"):
+            d.rounded_rectangle([cx - r // 2, cy - r, cx + r // 2, cy + r], radius=8, outline=color, width=5)
+        elif name in ("message", "sms", "chat"):
+            d.rounded_rectangle(
+                [cx - r, cy - r * 3 // 4, cx + r, cy + r // 2], radius=12, outline=color, width=5
+            )
+            d.polygon([(cx - r // 2, cy + r // 2), (cx - r // 2, cy + r), (cx, cy + r // 2)], fill=color)
+        elif name in ("filter", "sort"):
+            for k, frac in enumerate((1.0, 0.66, 0.33)):
+                y = cy - r // 2 + k * r // 2
+                d.line([(cx - int(r * frac), y), (cx + int(r * frac), y)], fill=color, width=5)
+        elif name in ("wifi",):
+            for k in (1, 2, 3):
+                rr = r * k // 3
+                d.arc([cx - rr, cy - rr, cx + rr, cy + rr], 225, 315, fill=color, width=5)
+        else:
+            d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=5)
+            self.text(rect, name[:1].upper(), int(r * 1.2), color, align="center")
+
+    # views ---------------------------------------------------------------------------------------
+    def view(self, v: View, ox: int = 0, oy: int = 0) -> None:
+        p = self.pal
+        x1, y1, x2, y2 = v.full or v.rect
+        rect = (x1 - ox, y1 - oy, x2 - ox, y2 - oy)
+        k = v.kind
+        d = self.d
+        if k == "scroll":
+            vx1, vy1, vx2, vy2 = v.rect
+            sub = Image.new("RGB", (vx2 - vx1, vy2 - vy1), p["bg"])
+            inner = _Painter(sub, p)
+            for child in v.children:
+                inner.view(child, vx1, vy1)
+            self.img.paste(sub, (vx1 - ox, vy1 - oy))
+            return
+        if k == "appbar":
+            d.rectangle(rect, fill=p["bg"] if v.style.get("bg", T.BG) == T.BG else v.style["bg"])
+        elif k == "row":
+            if v.selected:
+                d.rectangle(rect, fill=p["surface"])
+            if v.style.get("divider"):
+                d.line(
+                    [(rect[0] + T.MARGIN, rect[3] - 1), (rect[2] - T.MARGIN, rect[3] - 1)],
+                    fill=p["divider"],
+                    width=2,
+                )
+        elif k == "divider":
+            d.rectangle(rect, fill=p["divider"])
+        elif k == "text":
+            color = v.style.get("color", T.TEXT)
+            color = {T.TEXT: p["text"], T.TEXT2: p["text2"], T.PRIMARY: p["primary"]}.get(color, color)
+            self.text(
+                rect,
+                v.text,
+                v.style.get("size", T.BODY),
+                color,
+                align=v.style.get("align", "left"),
+                bold=v.style.get("bold", False),
+            )
+        elif k == "icon":
+            self.icon(rect, v.style.get("icon", v.desc or "?"), p["text"])
+        elif k == "switch":
+            cy = (rect[1] + rect[3]) // 2
+            track = [rect[0] + 10, cy - 26, rect[2] - 10, cy + 26]
+            d.rounded_rectangle(track, radius=26, fill=p["primary"] if v.checked else p["off"])
+            tx = track[2] - 30 if v.checked else track[0] + 30
+            d.ellipse([tx - 34, cy - 34, tx + 34, cy + 34], fill=(255, 255, 255), outline=p["divider"])
+        elif k == "checkbox":
+            cx, cy = (rect[0] + rect[2]) // 2, (rect[1] + rect[3]) // 2
+            box = [cx - 30, cy - 30, cx + 30, cy + 30]
+            if v.checked:
+                d.rounded_rectangle(box, radius=6, fill=p["primary"])
+                d.line([(cx - 18, cy), (cx - 5, cy + 14), (cx + 20, cy - 14)], fill=p["on_primary"], width=7)
+            else:
+                d.rounded_rectangle(box, radius=6, outline=p["text2"], width=5)
+        elif k == "field":
+            focused = v.focused
+            d.rounded_rectangle(
+                rect, radius=14, outline=p["primary"] if focused else p["text2"], width=5 if focused else 3
+            )
+            label = v.style.get("label", "")
+            if label:
+                lw = T.text_width(label, T.TINY) + 20
+                d.rectangle([rect[0] + 30, rect[1] - 20, rect[0] + 30 + lw, rect[1] + 20], fill=p["bg"])
+                self.text(
+                    (rect[0] + 40, rect[1] - 22, rect[0] + 40 + lw, rect[1] + 22),
+                    label,
+                    T.TINY,
+                    p["primary"] if focused else p["text2"],
+                )
+            shown = "•" * len(v.text) if v.password else v.text
+            inner = (rect[0] + 36, rect[1] + 8, rect[2] - 36, rect[3] - 8)
+            if shown:
+                self.text(
+                    inner, shown, T.BODY, p["text"], valign="top" if v.style.get("multiline") else "center"
+                )
+            elif not focused:
+                self.text(inner, v.hint, T.BODY, p["text2"])
+            if focused:
+                last = shown.split("\n")[-1] if shown else ""
+                cx = inner[0] + min(
+                    int(T.font(T.BODY).getlength(_fit(last, T.BODY, inner[2] - inner[0]))) + 4,
+                    inner[2] - inner[0],
+                )
+                cy = (inner[1] + inner[3]) // 2 if not v.style.get("multiline") else inner[1] + 34
+                d.line([(cx, cy - 28), (cx, cy + 28)], fill=p["primary"], width=4)
+        elif k == "button":
+            variant = v.style.get("variant", "filled")
+            if variant == "filled":
+                d.rounded_rectangle(
+                    rect, radius=(rect[3] - rect[1]) // 2, fill=p["primary"] if v.enabled else p["off"]
+                )
+                self.text(rect, v.text, T.BODY, p["on_primary"], align="center", bold=True)
+            elif variant == "outlined":
+                d.rounded_rectangle(rect, radius=(rect[3] - rect[1]) // 2, outline=p["primary"], width=4)
+                self.text(rect, v.text, T.BODY, p["primary"], align="center", bold=True)
+            else:
+                self.text(rect, v.text, T.SMALL, p["primary"], align="center", bold=True)
+        elif k == "tab":
+            self.text(
+                rect,
+                v.text,
+                T.SMALL,
+                p["primary"] if v.selected else p["text2"],
+                align="center",
+                bold=v.selected,
+            )
+            if v.selected:
+                d.rectangle([rect[0] + 40, rect[3] - 10, rect[2] - 40, rect[3]], fill=p["primary"])
+        elif k == "chip":
+            fill = p["primary"] if v.checked else p["bg"]
+            d.rounded_rectangle(rect, radius=(rect[3] - rect[1]) // 2, fill=fill, outline=p["text2"], width=3)
+            self.text(rect, v.text, T.SMALL, p["on_primary"] if v.checked else p["text"], align="center")
+        elif k == "picker":
+            d.line([(rect[0] + 40, rect[1] + 140), (rect[2] - 40, rect[1] + 140)], fill=p["primary"], width=3)
+            d.line([(rect[0] + 40, rect[1] + 280), (rect[2] - 40, rect[1] + 280)], fill=p["primary"], width=3)
+        elif k == "picker_item":
+            self.text(
+                rect,
+                v.text,
+                T.TITLE + 8 if v.selected else T.BODY,
+                p["text"] if v.selected else p["text2"],
+                align="center",
+                bold=v.selected,
+            )
+        elif k == "fab":
+            d.rounded_rectangle(rect, radius=44, fill=p["primary"])
+            self.icon(rect, v.style.get("icon", "plus"), p["on_primary"])
+        elif k == "scrim":
+            self.img.paste(Image.eval(self.img, lambda c: int(c * 0.45)))
+            self.d = d = ImageDraw.Draw(self.img)
+        elif k == "dialog":
+            d.rounded_rectangle(rect, radius=36, fill=p["card"])
+        elif k == "menu":
+            d.rounded_rectangle(
+                [rect[0] + 6, rect[1] + 8, rect[2] + 6, rect[3] + 8], radius=16, fill=p["divider"]
+            )
+            d.rounded_rectangle(rect, radius=16, fill=p["card"])
+        elif k in ("menuitem", "radio"):
+            pad = 56
+            if k == "radio":
+                cy = (rect[1] + rect[3]) // 2
+                cx = rect[0] + pad + 24
+                d.ellipse(
+                    [cx - 24, cy - 24, cx + 24, cy + 24],
+                    outline=p["primary"] if v.checked else p["text2"],
+                    width=5,
+                )
+                if v.checked:
+                    d.ellipse([cx - 12, cy - 12, cx + 12, cy + 12], fill=p["primary"])
+                pad += 80
+            self.text((rect[0] + pad, rect[1], rect[2] - 40, rect[3]), v.text, T.BODY, p["text"])
+        elif k == "appicon":
+            cx = (rect[0] + rect[2]) // 2
+            color = v.style.get("color", T.PRIMARY)
+            d.rounded_rectangle([cx - 80, rect[1] + 20, cx + 80, rect[1] + 180], radius=48, fill=color)
+            self.text(
+                (cx - 80, rect[1] + 20, cx + 80, rect[1] + 180),
+                v.text[:1],
+                T.TITLE + 20,
+                (255, 255, 255),
+                align="center",
+                bold=True,
+            )
+            self.text((rect[0], rect[1] + 190, rect[2], rect[3]), v.text, T.TINY, p["text"], align="center")
+        elif k == "keyboard":
+            self.keyboard(rect)
+        elif k == "card":
+            d.rounded_rectangle(rect, radius=28, fill=p["surface"])
+        elif k == "cell":
+            if v.selected:
+                cx, cy = (rect[0] + rect[2]) // 2, (rect[1] + rect[3]) // 2
+                d.ellipse([cx - 52, cy - 52, cx + 52, cy + 52], fill=p["primary"])
+            self.text(rect, v.text, T.SMALL, p["on_primary"] if v.selected else p["text"], align="center")
+            if v.style.get("dot"):
+                cx = (rect[0] + rect[2]) // 2
+                d.ellipse([cx - 8, rect[3] - 26, cx + 8, rect[3] - 10], fill=p["primary"])
+        for child in v.children:
+            self.view(child, ox, oy)
+
+    def keyboard(self, rect) -> None:
+        p = self.pal
+        d = self.d
+        d.rectangle(rect, fill=p["kb"])
+        rows = ["qwertyuiop", "asdfghjkl", "zxcvbnm"]
+        key_w, key_h = 100, 150
+        y = rect[1] + 40
+        for r, letters in enumerate(rows):
+            total = len(letters) * key_w + (len(letters) - 1) * 8
+            x = (T.WIDTH - total) // 2
+            for ch in letters:
+                d.rounded_rectangle([x, y, x + key_w, y + key_h], radius=14, fill=p["key"])
+                self.text((x, y, x + key_w, y + key_h), ch, T.BODY, p["text"], align="center")
+                x += key_w + 8
+            y += key_h + 24
+            if r == 2:
+                break
+        d.rounded_rectangle([250, y, 830, y + key_h], radius=14, fill=p["key"])
+        d.rounded_rectangle([860, y, 1040, y + key_h], radius=14, fill=p["primary"])
+        self.icon((860, y, 1040, y + key_h), "check", p["on_primary"])
+
+
+def _fit(text: str, size: int, width: int) -> str:
+    f = T.font(size)
+    if f.getlength(text) <= width:
+        return text
+    while text and f.getlength(text + "…") > width:
+        text = text[:-1]
+    return text + "…"
+
+
+def status_bar(painter: _Painter, now: datetime, wifi: bool, battery: int) -> None:
+    p = painter.pal
+    d = painter.d
+    d.rectangle([0, 0, T.WIDTH, T.STATUS_H], fill=p["status"])
+    painter.text(
+        (T.MARGIN, 0, 400, T.STATUS_H), f"{now.hour}:{now.minute:02d}", T.SMALL, p["text"], bold=True
+    )
+    x = T.WIDTH - T.MARGIN
+    d.rounded_rectangle([x - 64, 30, x - 4, 66], radius=6, outline=p["text"], width=4)
+    d.rectangle([x - 60, 34, x - 60 + int(52 * battery / 100), 62], fill=p["text"])
+    x -= 96
+    for i in range(4):
+        h = 10 + i * 9
+        d.rectangle([x - 60 + i * 14, 66 - h, x - 50 + i * 14, 66], fill=p["text"])
+    if wifi:
+        painter.icon((x - 190, 8, x - 80, 98), "wifi", p["text"])
+
+
+def render_png(frame: Frame, now: datetime, *, wifi: bool = True, battery: int = 84) -> bytes:
+    pal = DARK if frame.dark else LIGHT
+    img = Image.new("RGB", (T.WIDTH, T.HEIGHT), pal["bg"])
+    painter = _Painter(img, pal)
+    for layer in frame.layers:
+        painter.view(layer.root)
+    status_bar(painter, now, wifi, battery)
+    d = painter.d
+    d.rounded_rectangle(
+        [T.WIDTH // 2 - 110, T.HEIGHT - 44, T.WIDTH // 2 + 110, T.HEIGHT - 32], radius=6, fill=pal["text2"]
+    )
+    buf = io.BytesIO()
+    img.save(buf, "PNG", compress_level=3)
+    return buf.getvalue()
+
+
+def blank_png() -> bytes:
+    buf = io.BytesIO()
+    Image.new("RGB", (T.WIDTH, T.HEIGHT), (0, 0, 0)).save(buf, "PNG", compress_level=3)
+    return buf.getvalue()

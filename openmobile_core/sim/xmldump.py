@@ -1,0 +1,51 @@
+"""Serialise a composed frame as uiautomator2 ``dump_hierarchy()`` XML (one top-level node per window)."""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import quoteattr
+
+from openmobile_core.sim.phone import Frame
+from openmobile_core.sim.views import View
+
+_HEADER = "<?xml version='1.0' encoding='UTF-8' standalone='yes' ?>\n"
+
+
+def _b(value: bool) -> str:
+    return "true" if value else "false"
+
+
+def _node(view: View, index: int, package: str, depth: int, out: list[str]) -> None:
+    x1, y1, x2, y2 = view.rect
+    pad = "  " * depth
+    attrs = (
+        f'index="{index}" text={quoteattr(view.text if not view.password else "•" * len(view.text))} '
+        f"resource-id={quoteattr(view.rid)} class={quoteattr(view.cls)} package={quoteattr(package)} "
+        f'content-desc={quoteattr(view.desc)} checkable="{_b(view.checkable)}" checked="{_b(view.checked)}" '
+        f'clickable="{_b(view.clickable)}" enabled="{_b(view.enabled)}" focusable="{_b(view.focusable)}" '
+        f'focused="{_b(view.focused)}" scrollable="{_b(view.scrollable)}" '
+        f'long-clickable="{_b(view.long_clickable)}" password="{_b(view.password)}" '
+        f'selected="{_b(view.selected)}" visible-to-user="true" bounds="[{x1},{y1}][{x2},{y2}]"'
+    )
+    if view.cls.endswith("EditText") and view.hint:
+        attrs += f" hint={quoteattr(view.hint)}"
+    if not view.children:
+        out.append(f"{pad}<node {attrs} />")
+        return
+    out.append(f"{pad}<node {attrs}>")
+    for i, child in enumerate(view.children):
+        _node(child, i, package, depth + 1, out)
+    out.append(f"{pad}</node>")
+
+
+def dump(frame: Frame) -> str:
+    out = [_HEADER + '<hierarchy rotation="0">']
+    for i, layer in enumerate(frame.layers):
+        root = layer.root
+        if root.kind in ("scrim", "popup_layer"):
+            # A dialog window's root is its card; the scrim is drawn, not an accessibility node.
+            for child in root.children:
+                _node(child, i, layer.package, 1, out)
+        else:
+            _node(root, i, layer.package, 1, out)
+    out.append("</hierarchy>")
+    return "\n".join(out)

@@ -1,0 +1,266 @@
+"""A scripted OpenAI-compatible chat server on 127.0.0.1 with a request log and fault injection.
+
+Tests drive litellm's real HTTP path against it (``openai/<name>`` + ``api_base=server.base_url``).
+Faults are decided per request from a seeded hash of the request body and how often that body (or
+its conversation) has been seen, so a run is deterministic whatever the thread interleaving, and
+capped so that a well-behaved client with enough retries and re-asks always gets through.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import random
+import threading
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Reply:
+    """One scripted answer: a chat completion with ``content``, or an HTTP error."""
+
+    content: str | None = ""
+    status: int = 200
+    headers: dict[str, str] = field(default_factory=dict)
+    delay: float = 0.0
+    body: str | None = None  # raw body, replaces the generated one (errors, broken JSON)
+    prompt_tokens: int = 11
+    completion_tokens: int = 7
+    finish_reason: str = "stop"
+
+
+@dataclass(frozen=True)
+class RecordedRequest:
+    path: str
+    headers: dict[str, str]
+    body: dict[str, Any]
+    at: float
+
+    @property
+    def messages(self) -> list[dict[str, Any]]:
+        return self.body.get("messages", [])
+
+    def text(self) -> str:
+        """Every text part of every message, joined (for routing replies by prompt)."""
+        out = []
+        for message in self.messages:
+            content = message.get("content")
+            if isinstance(content, str):
+                out.append(content)
+            elif isinstance(content, list):
+                out.extend(p.get("text", "") for p in content if p.get("type") == "text")
+        return "\n".join(out)
+
+    def images(self) -> list[str]:
+        urls = []
+        for message in self.messages:
+            content = message.get("content")
+            if isinstance(content, list):
+                urls.extend(p["image_url"]["url"] for p in content if p.get("type") == "image_url")
+        return urls
+
+
+@dataclass
+class Faults:
+    """Fault rates per request; ``max_*`` caps keep every request answerable eventually."""
+
+    rate_429: float = 0.0
+    rate_500: float = 0.0
+    rate_malformed: float = 0.0  # truncated JSON or prose instead of JSON, half each
+    rate_slow: float = 0.0
+    retry_after: str = "0"
+    retry_after_ms: str | None = "5"
+    slow_seconds: float = 2.0
+    max_errors_per_body: int = 2  # 429/500/slow answers to one exact body before it succeeds
+    max_malformed_per_conversation: int = 1
+    seed: int = 0
+
+
+def _draw(seed: int, *parts: object) -> float:
+    digest = hashlib.sha256(repr((seed, *parts)).encode()).digest()
+    return random.Random(digest).random()
+
+
+Responder = Callable[[RecordedRequest], "Reply | str"]
+
+
+class FakeOpenAIServer:
+    """``with FakeOpenAIServer(responder) as server: …`` — serves until the block ends."""
+
+    def __init__(
+        self,
+        responder: Responder | None = None,
+        *,
+        faults: Faults | None = None,
+        latency: float = 0.0,
+        model: str = "fake-model",
+    ) -> None:
+        self.responder: Responder = responder or (lambda request: '{"ok": true}')
+        self.faults = faults or Faults()
+        self.latency = latency
+        self.model = model
+        self.requests: list[RecordedRequest] = []
+        self.fault_log: list[str] = []
+        self._scripted: list[Reply] = []
+        self._lock = threading.Lock()
+        self._body_seen: Counter[str] = Counter()
+        self._bad_per_conversation: Counter[str] = Counter()
+        self._stopping = threading.Event()
+        self._httpd = ThreadingHTTPServer(("127.0.0.1", 0), self._handler_class())
+        self._httpd.daemon_threads = True
+        self._thread: threading.Thread | None = None
+
+    # lifecycle ----------------------------------------------------------------------------------
+    @property
+    def port(self) -> int:
+        return self._httpd.server_address[1]
+
+    @property
+    def base_url(self) -> str:
+        return f"http://127.0.0.1:{self.port}/v1"
+
+    def start(self) -> FakeOpenAIServer:
+        self._thread = threading.Thread(target=self._httpd.serve_forever, name="fake-openai", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stopping.set()  # wakes handlers sleeping on a slow reply
+        self._httpd.shutdown()
+        self._httpd.server_close()
+
+    def __enter__(self) -> FakeOpenAIServer:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    # scripting ----------------------------------------------------------------------------------
+    def script(self, *replies: Reply | str) -> None:
+        """Answer the next requests with these, in order, before falling back to the responder."""
+        with self._lock:
+            self._scripted.extend(r if isinstance(r, Reply) else Reply(content=r) for r in replies)
+
+    def reset_log(self) -> None:
+        with self._lock:
+            self.requests.clear()
+            self.fault_log.clear()
+
+    # request handling ---------------------------------------------------------------------------
+    def _decide(self, request: RecordedRequest, raw: bytes) -> Reply:
+        f = self.faults
+        body_key = hashlib.sha256(raw).hexdigest()
+        conversation = json.dumps(request.messages[:2], sort_keys=True)
+        conv_key = hashlib.sha256(conversation.encode()).hexdigest()
+        with self._lock:
+            if self._scripted:
+                return self._scripted.pop(0)
+            seen = self._body_seen[body_key]
+            self._body_seen[body_key] += 1
+            if seen < f.max_errors_per_body:
+                if _draw(f.seed, body_key, seen, "429") < f.rate_429:
+                    self.fault_log.append("429")
+                    headers = {"Retry-After": f.retry_after}
+                    if f.retry_after_ms is not None:
+                        headers["retry-after-ms"] = f.retry_after_ms
+                    return Reply(status=429, headers=headers, body=_error_body("rate limited", 429))
+                if _draw(f.seed, body_key, seen, "500") < f.rate_500:
+                    self.fault_log.append("500")
+                    return Reply(status=500, body=_error_body("internal error", 500))
+                if _draw(f.seed, body_key, seen, "slow") < f.rate_slow:
+                    self.fault_log.append("slow")
+                    return Reply(content='{"ok": true}', delay=f.slow_seconds)
+            malformed = None
+            if (
+                self._bad_per_conversation[conv_key] < f.max_malformed_per_conversation
+                and _draw(f.seed, body_key, "bad") < f.rate_malformed
+            ):
+                self._bad_per_conversation[conv_key] += 1
+                malformed = "truncated" if _draw(f.seed, body_key, "kind") < 0.5 else "prose"
+                self.fault_log.append(malformed)
+        answer = self.responder(request)
+        reply = answer if isinstance(answer, Reply) else Reply(content=answer)
+        if malformed == "truncated" and reply.content:
+            reply = Reply(content=reply.content[: max(1, len(reply.content) * 2 // 3)])
+        elif malformed == "prose":
+            reply = Reply(content="Sure! I looked at the screen carefully and everything seems fine to me.")
+        return reply
+
+    def _handler_class(self) -> type[BaseHTTPRequestHandler]:
+        server = self
+
+        class Handler(BaseHTTPRequestHandler):
+            protocol_version = "HTTP/1.1"
+            # Headers and body go out in two writes; without this, Nagle + delayed ACK add ~40 ms.
+            disable_nagle_algorithm = True
+
+            def log_message(self, format: str, *args: Any) -> None:  # quiet test output
+                pass
+
+            def do_POST(self) -> None:
+                length = int(self.headers.get("Content-Length", "0"))
+                raw = self.rfile.read(length)
+                try:
+                    body = json.loads(raw or b"{}")
+                except json.JSONDecodeError:
+                    body = {}
+                request = RecordedRequest(self.path, dict(self.headers.items()), body, time.monotonic())
+                with server._lock:
+                    server.requests.append(request)
+                if not self.path.rstrip("/").endswith("/chat/completions"):
+                    self._send(Reply(status=404, body=_error_body("no such route", 404)), body)
+                    return
+                reply = server._decide(request, raw)
+                wait = server.latency + reply.delay
+                if wait and server._stopping.wait(wait):
+                    return
+                self._send(reply, body)
+
+            def _send(self, reply: Reply, body: dict[str, Any]) -> None:
+                if reply.body is not None:
+                    payload = reply.body.encode()
+                else:
+                    payload = json.dumps(_completion(reply, body.get("model", server.model))).encode()
+                try:
+                    self.send_response(reply.status)
+                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Length", str(len(payload)))
+                    for name, value in reply.headers.items():
+                        self.send_header(name, value)
+                    self.end_headers()
+                    self.wfile.write(payload)
+                except (BrokenPipeError, ConnectionResetError):
+                    pass  # the client gave up (a timeout test); nothing to answer
+
+        return Handler
+
+
+def _error_body(message: str, status: int) -> str:
+    kind = {429: "rate_limit_error", 500: "server_error"}.get(status, "invalid_request_error")
+    return json.dumps({"error": {"message": message, "type": kind, "code": status}})
+
+
+def _completion(reply: Reply, model: str) -> dict[str, Any]:
+    return {
+        "id": "chatcmpl-fake",
+        "object": "chat.completion",
+        "created": int(time.time()),
+        "model": model,
+        "choices": [
+            {
+                "index": 0,
+                "message": {"role": "assistant", "content": reply.content},
+                "finish_reason": reply.finish_reason,
+            }
+        ],
+        "usage": {
+            "prompt_tokens": reply.prompt_tokens,
+            "completion_tokens": reply.completion_tokens,
+            "total_tokens": reply.prompt_tokens + reply.completion_tokens,
+        },
+    }

@@ -2,6 +2,15 @@
 
 from __future__ import annotations
 
+import os
+
+# The entry point owns the process environment: no network at import, no telemetry, quiet logs.
+os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
+os.environ.setdefault("DO_NOT_TRACK", "1")
+os.environ.setdefault("PREFECT_LOGGING_LEVEL", "WARNING")
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+
 import json
 from pathlib import Path
 from typing import Annotated
@@ -135,9 +144,13 @@ def status(
 
 
 def _register() -> None:
-    from openmobile_cli import commands_run
+    from openmobile_cli import commands_devices, commands_explore, commands_llm, commands_run, commands_sim
 
     commands_run.register(app)
+    commands_devices.register(app)
+    commands_explore.register(app)
+    commands_llm.register(app)
+    commands_sim.register(app)
 
 
 _register()

@@ -88,6 +88,9 @@ class DevicesConfig(_Section):
     quarantine_after: int = Field(default=3, ge=1)
     stable_timeout: float = Field(default=5.0, gt=0)
     call_timeout: float = Field(default=20.0, gt=0)
+    adb_host: str = Field(default="127.0.0.1", description="adb server of adb: pools")
+    adb_port: int = Field(default=5037, ge=1, le=65535, description="ANDROID_ADB_SERVER_PORT")
+    emulator_snapshot: str = Field(default="openmobile", description="snapshot for reset=emulator_snapshot")
     sim: SimConfig = SimConfig()
 
     @field_validator("spec")
@@ -150,6 +153,15 @@ class ExportConfig(_Section):
     rewrite_reasoning: bool = True
 
 
+class OrchestrationConfig(_Section):
+    """How flows retry shards: attempts after the first, and the first backoff (doubles each time)."""
+
+    retries: int = Field(default=2, ge=0, le=10)
+    retry_delay: float = Field(default=2.0, ge=0)
+    max_workers: int = Field(default=16, ge=1)
+    lease_timeout: float = Field(default=600.0, gt=0)
+
+
 class Settings(BaseSettings):
     """Effective configuration of one invocation."""
 
@@ -169,6 +181,7 @@ class Settings(BaseSettings):
     synthesis: SynthesisConfig = SynthesisConfig()
     rollout: RolloutConfig = RolloutConfig()
     export: ExportConfig = ExportConfig()
+    orchestration: OrchestrationConfig = OrchestrationConfig()
 
     @classmethod
     def settings_customise_sources(
@@ -185,6 +198,17 @@ class Settings(BaseSettings):
     @property
     def db_path(self) -> Path:
         return self.data_dir / "openmobile.duckdb"
+
+    def with_overrides(self, flat: dict[str, Any]) -> Settings:
+        """A validated copy with dotted keys replaced (``{"explore.steps": 5}``); ``None`` values are ignored."""
+        updates = {k: v for k, v in flat.items() if v is not None}
+        if not updates:
+            return self
+        merged = _deep_merge(self.model_dump(mode="json"), _nest(updates))
+        try:
+            return Settings.model_validate(merged)
+        except ValidationError as exc:
+            raise ConfigError(_describe(exc, "parameters")) from None
 
 
 def _deep_merge(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:

@@ -128,8 +128,11 @@ class SimDevice:
         self._faults.setstate(fault_state)
 
     def reset_app(self, package: str, seed: int | None = None) -> None:
-        """Close ``package`` and give it fresh data drawn from ``seed`` (per-session exploration state)."""
-        self.phone.reset_app(package, seed if seed is not None else 0)
+        """A fresh phone seeded by ``seed`` (the episode's seed), so an exploration session or a rollout
+        gives the same screens whichever device of the pool runs it."""
+        if package not in self.phone.apps:
+            raise KeyError(f"no such app on the simulated phone: {package}")
+        self.phone = Phone(seed=self.seed if seed is None else seed)
 
     def ground_truth(self) -> GroundTruth:
         frame = self.phone.frame()

@@ -64,6 +64,7 @@ class UIElement:
     bounds: Bounds
     depth: int = 0
     path: str = ""  # e.g. "0/2/1": child indices from the root, for stable signatures
+    hint: str = ""  # an EditText's hint text, when the dump carries one
 
     @property
     def is_editable(self) -> bool:

@@ -79,6 +79,7 @@ def _to_element(node: ET.Element, depth: int, path: str) -> UIElement:
         bounds=parse_bounds(bounds_attr),
         depth=depth,
         path=path,
+        hint=node.get("hint", ""),
         **flags,
     )
 

@@ -106,6 +106,8 @@ class FakeOpenAIServer:
         self.model = model
         self.requests: list[RecordedRequest] = []
         self.fault_log: list[str] = []
+        self.in_flight = 0
+        self.max_in_flight = 0
         self._scripted: list[Reply] = []
         self._lock = threading.Lock()
         self._body_seen: Counter[str] = Counter()
@@ -150,6 +152,7 @@ class FakeOpenAIServer:
         with self._lock:
             self.requests.clear()
             self.fault_log.clear()
+            self.max_in_flight = 0
 
     # request handling ---------------------------------------------------------------------------
     def _decide(self, request: RecordedRequest, raw: bytes) -> Reply:
@@ -216,10 +219,17 @@ class FakeOpenAIServer:
                     self._send(Reply(status=404, body=_error_body("no such route", 404)), body)
                     return
                 reply = server._decide(request, raw)
-                wait = server.latency + reply.delay
-                if wait and server._stopping.wait(wait):
-                    return
-                self._send(reply, body)
+                with server._lock:
+                    server.in_flight += 1
+                    server.max_in_flight = max(server.max_in_flight, server.in_flight)
+                try:
+                    wait = server.latency + reply.delay
+                    if wait and server._stopping.wait(wait):
+                        return
+                    self._send(reply, body)
+                finally:
+                    with server._lock:
+                        server.in_flight -= 1
 
             def _send(self, reply: Reply, body: dict[str, Any]) -> None:
                 if reply.body is not None:

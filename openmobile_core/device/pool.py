@@ -1,0 +1,358 @@
+"""``DevicePool``: the devices of a run, leased one flow shard at a time, health-checked, quarantined.
+
+A spec names the devices: ``sim:4`` (four in-process simulated phones), ``adb:emulator-5554,
+emulator-5556`` (those adb serials) or ``adb:auto`` (every device adb lists). Devices are created
+lazily by a factory — ``SimDevice`` with a seed derived from the run seed and its index, or the
+uiautomator2 driver, imported only when an adb device is first made — so a sim pool never imports
+uiautomator2. ``size`` is the parallelism of every flow; across processes, a Prefect global
+concurrency limit named ``concurrency_name`` bounds the shards (see docs/devices.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+
+from openmobile_core.config import DevicesConfig
+from openmobile_core.device.base import Device
+from openmobile_core.errors import (
+    ConfigError,
+    DeviceError,
+    DeviceTimeoutError,
+    NoDeviceAvailableError,
+)
+from openmobile_core.ui.hierarchy import parse_hierarchy
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+Factory = Callable[[str, int], Device]
+
+
+def derive_seed(run_seed: int, index: int) -> int:
+    """The seed of device ``index`` in a run: stable across processes, distinct per index."""
+    digest = hashlib.sha256(f"device:{run_seed}:{index}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
+
+
+@dataclass(frozen=True, slots=True)
+class PoolSpec:
+    kind: str  # "sim" | "adb"
+    count: int = 0  # sim:N
+    serials: tuple[str, ...] = ()  # adb:S1,S2 (empty with auto)
+    auto: bool = False
+
+    @property
+    def text(self) -> str:
+        if self.kind == "sim":
+            return f"sim:{self.count}"
+        return "adb:auto" if self.auto else "adb:" + ",".join(self.serials)
+
+
+def parse_spec(spec: str) -> PoolSpec:
+    kind, _, rest = spec.strip().partition(":")
+    rest = rest.strip()
+    if kind == "sim":
+        if not rest.isdigit() or int(rest) < 1:
+            raise ConfigError(f"device spec {spec!r}: sim:N needs a positive device count")
+        return PoolSpec("sim", count=int(rest))
+    if kind == "adb":
+        if rest == "auto":
+            return PoolSpec("adb", auto=True)
+        serials = tuple(s.strip() for s in rest.split(",") if s.strip())
+        if not serials:
+            raise ConfigError(f"device spec {spec!r}: adb: needs serials or 'auto'")
+        if len(set(serials)) != len(serials):
+            raise ConfigError(f"device spec {spec!r}: a serial is listed twice")
+        return PoolSpec("adb", serials=serials)
+    raise ConfigError(f"device spec {spec!r}: expected 'sim:N', 'adb:SERIAL,…' or 'adb:auto'")
+
+
+def concurrency_name(spec: str) -> str:
+    """The Prefect global concurrency limit for a pool: ``sim:4`` → ``devices-sim-4``."""
+    slug = re.sub(r"[^a-z0-9]+", "-", parse_spec(spec).text.lower()).strip("-")
+    return f"devices-{slug}"
+
+
+@dataclass(frozen=True, slots=True)
+class HealthReport:
+    serial: str
+    healthy: bool
+    seconds: float
+    screen: tuple[int, int] | None = None
+    foreground: str = ""
+    elements: int = 0
+    error: str = ""
+    quarantined: bool = False
+
+
+def check_health(device: Device, timeout: float) -> HealthReport:
+    """Screenshot and hierarchy within ``timeout`` seconds: a PNG and a parseable dump."""
+    start = time.monotonic()
+    box: dict[str, object] = {}
+
+    def probe() -> None:
+        try:
+            shot = device.screenshot()
+            if not shot.startswith(PNG_MAGIC):
+                raise DeviceError(f"screenshot is not a PNG ({shot[:8]!r})")
+            box["elements"] = len(parse_hierarchy(device.hierarchy()))
+            box["screen"] = device.screen_size()
+            box["foreground"] = device.foreground().package
+        except Exception as exc:  # reported, not raised: a health check never throws
+            box["error"] = exc
+
+    worker = threading.Thread(target=probe, name=f"health:{device.serial}", daemon=True)
+    worker.start()
+    worker.join(timeout)
+    seconds = time.monotonic() - start
+    if worker.is_alive():
+        return HealthReport(device.serial, False, seconds, error=f"no answer within {timeout:.1f}s")
+    if "error" in box:
+        exc = box["error"]
+        return HealthReport(device.serial, False, seconds, error=f"{type(exc).__name__}: {exc}")
+    return HealthReport(
+        device.serial,
+        True,
+        seconds,
+        screen=box["screen"],  # type: ignore[arg-type]
+        foreground=str(box["foreground"]),
+        elements=int(box["elements"]),  # type: ignore[call-overload]
+    )
+
+
+@dataclass
+class _Slot:
+    serial: str
+    index: int
+    device: Device | None = None
+    leased: bool = False
+    failures: int = 0
+    quarantined: bool = False
+    last_error: str = ""
+    suspect: bool = False  # failed last time: health-check before the next lease
+
+
+class DevicePool:
+    """Thread-safe leases over the devices of a spec."""
+
+    def __init__(
+        self,
+        spec: str,
+        config: DevicesConfig | None = None,
+        seed: int = 0,
+        factory: Factory | None = None,
+        lister: Callable[[], list[str]] | None = None,
+    ) -> None:
+        self.config = config or DevicesConfig()
+        self.spec = parse_spec(spec)
+        self.seed = seed
+        self._factory = factory or self._default_factory
+        serials = self._serials(lister)
+        if not serials:
+            raise NoDeviceAvailableError(f"device spec {self.spec.text!r}: adb lists no device")
+        self._slots = [_Slot(s, i) for i, s in enumerate(serials)]
+        self._cond = threading.Condition()
+        self._closed = False
+
+    # construction ----------------------------------------------------------------------------------
+    def _serials(self, lister: Callable[[], list[str]] | None) -> list[str]:
+        if self.spec.kind == "sim":
+            return [f"sim-{i}" for i in range(self.spec.count)]
+        if not self.spec.auto:
+            return list(self.spec.serials)
+        if lister is None:
+            from openmobile_core.device import u2  # lazily: only adb pools need uiautomator2
+
+            def lister() -> list[str]:
+                return u2.list_serials(self.config)
+
+        return list(lister())
+
+    def _default_factory(self, serial: str, index: int) -> Device:
+        if self.spec.kind == "sim":
+            from openmobile_core.device.sim import SimDevice
+
+            return SimDevice(serial, seed=derive_seed(self.seed, index), config=self.config.sim)
+        from openmobile_core.device.u2 import U2Device
+
+        return U2Device(serial, config=self.config)
+
+    # facts -------------------------------------------------------------------------------------------
+    @property
+    def size(self) -> int:
+        """How many shards may run at once: the number of devices not in quarantine."""
+        with self._cond:
+            return sum(not s.quarantined for s in self._slots)
+
+    @property
+    def serials(self) -> list[str]:
+        return [s.serial for s in self._slots]
+
+    @property
+    def concurrency_name(self) -> str:
+        return concurrency_name(self.spec.text)
+
+    def quarantined(self) -> list[str]:
+        with self._cond:
+            return [s.serial for s in self._slots if s.quarantined]
+
+    def device(self, serial: str) -> Device:
+        """The device for ``serial``, created on first use (not leased: for inspection)."""
+        slot = self._slot(serial)
+        return self._materialise(slot)
+
+    def _slot(self, serial: str) -> _Slot:
+        for slot in self._slots:
+            if slot.serial == serial:
+                return slot
+        raise KeyError(f"no device {serial!r} in pool {self.spec.text!r}")
+
+    def _materialise(self, slot: _Slot) -> Device:
+        if slot.device is None:
+            device = self._factory(slot.serial, slot.index)
+            with self._cond:
+                if slot.device is None:
+                    slot.device = device
+        return slot.device
+
+    # leases ------------------------------------------------------------------------------------------
+    def acquire(self, timeout: float | None = None) -> Device:
+        """Lease a free, healthy device; wait up to ``timeout`` seconds (None: forever)."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            slot = self._take(deadline)
+            try:
+                device = self._materialise(slot)
+            except DeviceError as exc:  # could not connect: counts toward quarantine, try another
+                self._release_slot(slot, failed=exc)
+                continue
+            except BaseException:
+                self._release_slot(slot, failed=None)
+                raise
+            if slot.suspect:
+                report = check_health(device, self.config.health_timeout)
+                if not report.healthy:
+                    self._release_slot(slot, failed=DeviceError(report.error, transient=True))
+                    continue
+            return device
+
+    def _take(self, deadline: float | None) -> _Slot:
+        with self._cond:
+            while True:
+                if self._closed:
+                    raise NoDeviceAvailableError(f"pool {self.spec.text!r} is closed")
+                live = [s for s in self._slots if not s.quarantined]
+                if not live:
+                    raise NoDeviceAvailableError(
+                        f"pool {self.spec.text!r}: every device is quarantined "
+                        + "; ".join(f"{s.serial}: {s.last_error}" for s in self._slots)
+                    )
+                free = [s for s in live if not s.leased]
+                if free:
+                    slot = min(free, key=lambda s: (s.suspect, s.failures, s.index))
+                    slot.leased = True
+                    return slot
+                remaining = None if deadline is None else deadline - time.monotonic()
+                if remaining is not None and remaining <= 0:
+                    raise NoDeviceAvailableError(
+                        f"pool {self.spec.text!r}: no device free within the lease timeout"
+                    )
+                self._cond.wait(remaining)
+
+    def release(self, device: Device, error: BaseException | None = None) -> None:
+        """Return a leased device; a device error counts toward its quarantine."""
+        slot = self._slot(device.serial)
+        counted = error if isinstance(error, DeviceError) else None  # a bug in the caller is not the device's
+        self._release_slot(slot, failed=counted)
+
+    def _release_slot(self, slot: _Slot, failed: BaseException | None) -> None:
+        with self._cond:
+            slot.leased = False
+            if failed is None:
+                slot.failures, slot.suspect = 0, False
+            else:
+                slot.failures += 1
+                slot.suspect = True
+                slot.last_error = f"{type(failed).__name__}: {failed}"
+                if slot.failures >= self.config.quarantine_after:
+                    slot.quarantined = True
+            self._cond.notify_all()
+
+    @contextmanager
+    def lease(self, timeout: float | None = None) -> Iterator[Device]:
+        """``with pool.lease(timeout=30) as device:`` — released on exit, failures counted."""
+        device = self.acquire(timeout)
+        try:
+            yield device
+        except BaseException as exc:
+            self.release(device, error=exc)
+            raise
+        self.release(device)
+
+    def reinstate(self, serial: str) -> None:
+        """Take a device out of quarantine (after an operator fixed it)."""
+        slot = self._slot(serial)
+        with self._cond:
+            slot.quarantined, slot.failures, slot.suspect = False, 0, True
+            self._cond.notify_all()
+
+    # health --------------------------------------------------------------------------------------------
+    def health(self, timeout: float | None = None) -> list[HealthReport]:
+        """Check every device in parallel; a failing check counts toward quarantine like a lease."""
+        timeout = timeout or self.config.health_timeout
+        reports: dict[str, HealthReport] = {}
+
+        def one(slot: _Slot) -> None:
+            start = time.monotonic()
+            try:
+                device = self._materialise(slot)
+            except Exception as exc:
+                reports[slot.serial] = HealthReport(
+                    slot.serial, False, time.monotonic() - start, error=f"{type(exc).__name__}: {exc}"
+                )
+                return
+            reports[slot.serial] = check_health(device, timeout)
+
+        threads = [threading.Thread(target=one, args=(s,), daemon=True) for s in self._slots]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout * 2 + 1)
+        out = []
+        for slot in self._slots:
+            report = reports.get(slot.serial) or HealthReport(
+                slot.serial, False, timeout, error=str(DeviceTimeoutError("device creation hung"))
+            )
+            with self._cond:
+                if report.healthy:
+                    slot.failures, slot.suspect = 0, False
+                else:
+                    slot.failures += 1
+                    slot.suspect = True
+                    slot.last_error = report.error
+                    if slot.failures >= self.config.quarantine_after:
+                        slot.quarantined = True
+                quarantined = slot.quarantined
+            out.append(replace(report, quarantined=quarantined))
+        return out
+
+    def close(self) -> None:
+        with self._cond:
+            self._closed = True
+            devices = [s.device for s in self._slots if s.device is not None]
+            self._cond.notify_all()
+        for device in devices:
+            try:
+                device.close()
+            except Exception:
+                pass
+
+    def __enter__(self) -> DevicePool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

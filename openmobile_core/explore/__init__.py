@@ -1,0 +1,1 @@
+"""Exploration: policies that pick the next action and the session loop that records transitions."""

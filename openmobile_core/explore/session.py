@@ -1,0 +1,168 @@
+"""One exploration session: reset, launch, then act/observe/record for N steps; written atomically."""
+
+from __future__ import annotations
+
+import hashlib
+import random
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+from openmobile_core.device.base import Device
+from openmobile_core.explore.observe import Observation, observe
+from openmobile_core.explore.policy import AppMemory, Frontier, Move, Policy
+from openmobile_core.store.blobs import BlobStore
+from openmobile_core.store.exploration import SessionRecord, observation_id, session_id, transition_id
+from openmobile_core.store.ids import stable_id
+from openmobile_core.ui.actions import Action
+from openmobile_core.ui.element import UIElement
+
+
+class TextSource(Protocol):
+    """Chooses the text to type into an editable field (the ``text_input`` role)."""
+
+    def text_for(self, element: UIElement, app: str, screen_texts: list[str], rng: random.Random) -> str: ...
+
+
+@dataclass(frozen=True, slots=True)
+class SessionSpec:
+    run_id: str
+    app: str
+    index: int
+    steps: int
+    run_seed: int
+    shard_id: str | None = None
+
+    @property
+    def id(self) -> str:
+        return session_id(self.run_id, self.app, self.index)
+
+    @property
+    def seed(self) -> int:
+        """The session's own seed: from the run seed, the app and the session index."""
+        digest = hashlib.sha256(f"{self.run_seed}:{self.app}:{self.index}".encode()).hexdigest()
+        return int(digest[:12], 16)
+
+
+@dataclass(frozen=True, slots=True)
+class SessionStats:
+    steps: int
+    changed: int
+    left_app: int
+    blacklisted: int
+
+
+def _scroll_box(obs: Observation) -> tuple[int, int, int, int]:
+    boxes = [e.bounds for e in obs.elements if e.scrollable]
+    if boxes:
+        b = max(boxes, key=lambda b: b.area)
+        return (b.left, b.top, b.right, b.bottom)
+    w, h = obs.size
+    return (0, h // 5, w, h * 4 // 5)
+
+
+def perform(device: Device, move: Move, obs: Observation, app: str, text: TextSource,
+            rng: random.Random) -> Action:
+    """Carry out ``move`` and return the mobile_use action that describes it."""
+    size = obs.size
+    if move.kind in ("click", "long_press", "type"):
+        assert move.element is not None
+        x, y = move.element.bounds.center
+        if move.kind == "click":
+            device.tap(x, y)
+            return Action.from_pixels("click", size, xy=(x, y))
+        if move.kind == "long_press":
+            device.long_press(x, y, 1.0)
+            return Action.from_pixels("long_press", size, xy=(x, y), time=1.0)
+        device.tap(x, y)  # focus the field first, as a finger would
+        value = text.text_for(move.element, app, [e.text for e in obs.elements if e.text], rng)
+        device.type_text(value)
+        return Action.type_text(value)
+    if move.kind in ("scroll_up", "scroll_down"):
+        left, top, right, bottom = _scroll_box(obs)
+        cx = (left + right) // 2
+        hi, lo = top + (bottom - top) // 5, bottom - (bottom - top) // 5
+        start, end = ((cx, lo), (cx, hi)) if move.kind == "scroll_down" else ((cx, hi), (cx, lo))
+        device.swipe(*start, *end, 0.3)
+        return Action.from_pixels("swipe", size, xy=start, xy2=end)
+    device.press_key("back")
+    return Action.system_button("Back")
+
+
+def run_session(
+    device: Device,
+    spec: SessionSpec,
+    policy: Policy,
+    memory: AppMemory,
+    text: TextSource,
+    blobs: BlobStore,
+    *,
+    stable_timeout: float = 5.0,
+    policy_name: str | None = None,
+    on_step: Callable[[int], None] | None = None,
+) -> tuple[SessionRecord, SessionStats]:
+    """Explore one session and return its rows (nothing is written to the database here; blobs are
+    content-addressed, so a session that dies leaves at most unreferenced blobs)."""
+    rng = random.Random(f"explore:{spec.seed}")
+    sid = spec.id
+    device.reset_app(spec.app, spec.seed)
+    device.launch_app(spec.app)
+    obs = observe(device, stable_timeout)
+    observations: list[dict] = []
+    transitions: list[dict] = []
+    new_blacklist: dict[str, dict] = {}
+
+    def add_obs(o: Observation) -> str:
+        oid = observation_id(sid, len(observations))
+        sha = blobs.put(o.screenshot, "png")
+        observations.append({
+            "id": oid, "run_id": spec.run_id, "session_id": sid, "app": spec.app, "step": len(observations),
+            "screenshot_sha": sha, "hierarchy": o.hierarchy, "package": o.package, "activity": o.activity,
+            "width": o.size[0], "height": o.size[1], "gt_state_id": o.gt_state_id,
+        })
+        return oid
+
+    current_id = add_obs(obs)
+    changed_count = left_count = 0
+    for step in range(spec.steps):
+        move = policy.choose(obs, memory, rng)
+        action = perform(device, move, obs, spec.app, text, rng)
+        after = observe(device, stable_timeout)
+        changed = after.fingerprint() != obs.fingerprint()
+        left = after.package != spec.app
+        after_id = add_obs(after)
+        element = move.element
+        transitions.append({
+            "id": transition_id(sid, step), "run_id": spec.run_id, "session_id": sid, "app": spec.app,
+            "step": step, "from_observation_id": current_id, "to_observation_id": after_id,
+            "action": action.to_json(), "action_type": move.kind,
+            "target_signature": element.signature() if element else None,
+            "target_label": element.label if element else None,
+            "target_class": element.class_name if element else None,
+            "target_bounds": element.bounds.to_string() if element else None,
+            "changed": changed, "left_app": left,
+        })
+        key = element.signature() if element else Frontier.pseudo_key(move, obs)
+        memory.tried[key] += 1
+        if not changed:
+            memory.blacklist.add(key)
+            new_blacklist[key] = {
+                "id": stable_id("bl", spec.run_id, spec.app, key), "run_id": spec.run_id, "app": spec.app,
+                "signature": key, "label": element.label if element else move.kind,
+            }
+        changed_count += changed
+        if left:
+            left_count += 1
+            device.launch_app(spec.app)
+            after = observe(device, stable_timeout)
+            after_id = add_obs(after)
+        obs, current_id = after, after_id
+        if on_step is not None:
+            on_step(step)
+    session_row = {
+        "id": sid, "run_id": spec.run_id, "shard_id": spec.shard_id, "app": spec.app,
+        "session_index": spec.index, "seed": spec.seed, "policy": policy_name or policy.name,
+        "device_serial": device.serial, "steps": spec.steps, "left_app_count": left_count,
+    }
+    record = SessionRecord(session_row, observations, transitions, list(new_blacklist.values()))
+    return record, SessionStats(spec.steps, changed_count, left_count, len(new_blacklist))

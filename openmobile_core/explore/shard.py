@@ -1,0 +1,58 @@
+"""An exploration shard: the sessions of one app on one leased device, each written when it completes."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from openmobile_core.config import ExploreConfig
+from openmobile_core.device.base import Device
+from openmobile_core.explore.policy import AppMemory, make_policy
+from openmobile_core.explore.session import SessionSpec, TextSource, run_session
+from openmobile_core.store.db import Store
+from openmobile_core.store.exploration import ExplorationRepo
+
+
+@dataclass(frozen=True, slots=True)
+class ShardResult:
+    app: str
+    sessions_run: int
+    sessions_skipped: int
+    transitions: int
+    blacklisted: int
+    left_app: int
+
+
+def explore_app(
+    store: Store,
+    device: Device,
+    *,
+    run_id: str,
+    app: str,
+    session_indices: Sequence[int],
+    run_seed: int,
+    cfg: ExploreConfig,
+    text: TextSource,
+    stable_timeout: float = 5.0,
+    shard_id: str | None = None,
+    on_session: Callable[[int], None] | None = None,
+) -> ShardResult:
+    """Run the sessions not yet in the store (resume after a failure picks up where it stopped)."""
+    repo = ExplorationRepo(store)
+    done = repo.done_sessions(run_id, app)
+    memory = AppMemory(blacklist=repo.blacklist(run_id, app), tried=repo.tried_counts(run_id, app))
+    policy = make_policy(cfg)
+    ran = transitions = blacklisted = left = 0
+    for index in session_indices:
+        if index in done:
+            continue
+        spec = SessionSpec(run_id, app, index, cfg.steps, run_seed, shard_id)
+        record, stats = run_session(device, spec, policy, memory, text, store.blobs, stable_timeout=stable_timeout)
+        repo.write_session(record)
+        ran += 1
+        transitions += len(record.transitions)
+        blacklisted += stats.blacklisted
+        left += stats.left_app
+        if on_session is not None:
+            on_session(index)
+    return ShardResult(app, ran, len(session_indices) - ran, transitions, blacklisted, left)

@@ -1,0 +1,361 @@
+"""One logical model call: cache lookup, bounded concurrency, retries with backoff, re-asks, the ledger row.
+
+Concurrency design (one, used everywhere): callers are threads — stage code, Prefect task threads,
+or ``ModelClient.map``'s pool — and each (model, api_base) has a ``BoundedSemaphore`` sized by
+``max_concurrency`` that is held only while an HTTP request is in flight, never while backing off.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import threading
+import time
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from openmobile_core.config import ROLES, ModelConfig, ModelsConfig
+from openmobile_core.errors import (
+    ConfigError,
+    ModelClientError,
+    ModelOutputError,
+    ModelRateLimitError,
+    ModelRequestError,
+    ModelServerError,
+    ModelTimeoutError,
+)
+from openmobile_core.llm.keys import ApiKey, Redactor, install_log_redaction
+from openmobile_core.llm.messages import Message, request_hash, to_wire
+from openmobile_core.llm.retry import Jitter, RetryPolicy
+from openmobile_core.llm.structured import OutputInvalid, reask_message
+from openmobile_core.llm.transport import Endpoint, Failure, LiteLLMTransport, RawReply, TransportFailure
+from openmobile_core.store.llm_calls import CallStatus, LlmCallRecord, LlmCallRepo
+
+log = logging.getLogger("openmobile_core.llm")
+
+_ERRORS: dict[str, type[ModelRequestError]] = {
+    "rate_limit": ModelRateLimitError,
+    "timeout": ModelTimeoutError,
+    "server": ModelServerError,
+    "client": ModelClientError,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class CallContext:
+    role: str
+    prompt_id: str | None = None
+    prompt_version: str | None = None
+    run_id: str | None = None
+    shard_id: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CallInfo:
+    """What a call cost and how it went; a cache hit costs nothing and sends nothing."""
+
+    role: str
+    model: str
+    prompt_id: str | None
+    prompt_version: str | None
+    request_hash: str
+    cached: bool
+    tokens_in: int
+    tokens_out: int
+    cost: float | None
+    latency_s: float
+    attempts: int
+    reasks: int
+
+    @property
+    def cost_known(self) -> bool:
+        return self.cost is not None
+
+
+@dataclass(frozen=True, slots=True)
+class UsageStats:
+    calls: int = 0
+    cache_hits: int = 0
+    http_requests: int = 0
+    retries: int = 0
+    reasks: int = 0
+    failures: int = 0
+    offline_calls: int = 0
+
+
+class _Counters:
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._values = dict.fromkeys(UsageStats.__dataclass_fields__, 0)
+
+    def add(self, name: str, n: int = 1) -> None:
+        with self._lock:
+            self._values[name] += n
+
+    def snapshot(self) -> UsageStats:
+        with self._lock:
+            return UsageStats(**self._values)
+
+
+@dataclass
+class _Tally:
+    attempts: int = 0
+    reasks: int = 0
+    tokens_in: int = 0
+    tokens_out: int = 0
+
+    def add(self, reply: RawReply) -> None:
+        self.tokens_in += reply.tokens_in
+        self.tokens_out += reply.tokens_out
+
+
+class ModelCaller:
+    """Shared by every ``ModelClient`` view of one process: semaphores, in-flight table, counters."""
+
+    def __init__(
+        self,
+        models: ModelsConfig,
+        *,
+        repo: LlmCallRepo | None = None,
+        api_keys: Mapping[str, ApiKey] | None = None,
+        retry: RetryPolicy | None = None,
+        seed: int = 0,
+        transport: LiteLLMTransport | None = None,
+    ) -> None:
+        self.models = models
+        self.repo = repo
+        self.api_keys = dict(api_keys or {})
+        self.retry = retry or RetryPolicy()
+        self.redact = Redactor(k.reveal() for k in self.api_keys.values())
+        install_log_redaction(self.api_keys.values())
+        self.transport = transport or LiteLLMTransport(self.redact)
+        self.counters = _Counters()
+        self._jitter = Jitter(seed)
+        self._semaphores: dict[tuple[str, str | None], threading.BoundedSemaphore] = {}
+        limits: dict[tuple[str, str | None], int] = {}
+        for role in ROLES:
+            cfg = models.role(role)
+            if not cfg.is_offline:
+                key = (cfg.model, cfg.api_base)
+                # Roles sharing an endpoint share its budget; the strictest setting wins.
+                limits[key] = min(limits.get(key, cfg.max_concurrency), cfg.max_concurrency)
+        for key, limit in limits.items():
+            self._semaphores[key] = threading.BoundedSemaphore(limit)
+        self._inflight: dict[str, list[Any]] = {}
+        self._inflight_guard = threading.Lock()
+
+    # plumbing -----------------------------------------------------------------------------------
+    def endpoint(self, role: str, cfg: ModelConfig) -> Endpoint:
+        key = None
+        if cfg.api_key_env:
+            key = self.api_keys.get(role)
+            if key is None:
+                raise ConfigError(
+                    f"models.{role}.api_key_env is {cfg.api_key_env}, but no key was passed to the model "
+                    "client; entry points resolve keys with resolve_api_keys(settings.models, os.environ)"
+                )
+        return Endpoint(cfg.model, cfg.api_base, key, cfg.timeout)
+
+    def _semaphore(self, cfg: ModelConfig) -> threading.BoundedSemaphore:
+        key = (cfg.model, cfg.api_base)
+        if key not in self._semaphores:  # a config passed per call that the constructor did not see
+            with self._inflight_guard:
+                self._semaphores.setdefault(key, threading.BoundedSemaphore(cfg.max_concurrency))
+        return self._semaphores[key]
+
+    @contextlib.contextmanager
+    def _single_flight(self, key: str) -> Iterator[None]:
+        """Identical concurrent requests wait for the first; it fills the cache, they hit it."""
+        with self._inflight_guard:
+            entry = self._inflight.setdefault(key, [threading.Lock(), 0])
+            entry[1] += 1
+        try:
+            with entry[0]:
+                yield
+        finally:
+            with self._inflight_guard:
+                entry[1] -= 1
+                if entry[1] == 0:
+                    del self._inflight[key]
+
+    def record(self, rec: LlmCallRecord) -> None:
+        if self.repo is not None:
+            self.repo.record(rec)
+
+    # the call -----------------------------------------------------------------------------------
+    def call(
+        self,
+        ctx: CallContext,
+        cfg: ModelConfig,
+        messages: list[Message],
+        parse: Callable[[str], Any] | None,
+        *,
+        use_cache: bool = True,
+    ) -> tuple[Any, CallInfo]:
+        """``(parse(reply) or the reply text, info)``; raises ``ModelRequestError`` or ``ModelOutputError``."""
+        endpoint = self.endpoint(ctx.role, cfg)
+        params = {"temperature": cfg.temperature, "max_tokens": cfg.max_tokens}
+        key = request_hash(
+            model=cfg.model,
+            api_base=cfg.api_base,
+            messages=messages,
+            params=params,
+            prompt_id=ctx.prompt_id,
+            prompt_version=ctx.prompt_version,
+            max_image_side=cfg.max_image_side,
+        )
+        self.counters.add("calls")
+        with self._single_flight(key):
+            if use_cache and self.repo is not None:
+                hit = self.repo.lookup(key)
+                if hit is not None:
+                    try:
+                        value = parse(hit.response) if parse else hit.response
+                    except OutputInvalid as exc:
+                        # The schema changed without a version bump: the old reply no longer fits.
+                        log.warning(
+                            "cached reply %s no longer validates (%s); asking again", hit.call_id, exc
+                        )
+                    else:
+                        self.counters.add("cache_hits")
+                        info = CallInfo(
+                            ctx.role,
+                            cfg.model,
+                            ctx.prompt_id,
+                            ctx.prompt_version,
+                            key,
+                            True,
+                            0,
+                            0,
+                            0.0,
+                            0.0,
+                            0,
+                            0,
+                        )
+                        return value, info
+            return self._ask(ctx, cfg, endpoint, key, messages, parse)
+
+    def _ask(
+        self,
+        ctx: CallContext,
+        cfg: ModelConfig,
+        endpoint: Endpoint,
+        key: str,
+        messages: list[Message],
+        parse: Callable[[str], Any] | None,
+    ) -> tuple[Any, CallInfo]:
+        started = time.monotonic()
+        tally = _Tally()
+        wire = to_wire(messages, cfg.max_image_side)
+        asks = cfg.reasks + 1 if parse is not None else 1
+        last_text: str | None = None
+        problem = ""
+
+        def finish(status: CallStatus, response: str | None, error: str | None) -> CallInfo:
+            cost = (
+                self.transport.cost(cfg.model, tally.tokens_in, tally.tokens_out) if tally.attempts else 0.0
+            )
+            latency = time.monotonic() - started
+            self.record(
+                LlmCallRecord(
+                    request_hash=key,
+                    role=ctx.role,
+                    model=cfg.model,
+                    status=status,
+                    run_id=ctx.run_id,
+                    shard_id=ctx.shard_id,
+                    prompt_id=ctx.prompt_id,
+                    prompt_version=ctx.prompt_version,
+                    response=response,
+                    error=self.redact(error) if error else None,
+                    tokens_in=tally.tokens_in,
+                    tokens_out=tally.tokens_out,
+                    cost=cost,
+                    cost_known=cost is not None,
+                    latency_s=latency,
+                    attempts=tally.attempts,
+                    reasks=tally.reasks,
+                )
+            )
+            return CallInfo(
+                ctx.role, cfg.model, ctx.prompt_id, ctx.prompt_version, key, False,
+                tally.tokens_in, tally.tokens_out, cost, latency, tally.attempts, tally.reasks,
+            )  # fmt: skip
+
+        for ask in range(asks):
+            if ask:
+                tally.reasks += 1
+                self.counters.add("reasks")
+            try:
+                reply = self._send(endpoint, cfg, wire, tally)
+            except ModelRequestError as exc:
+                self.counters.add("failures")
+                finish("error", last_text, str(exc))
+                raise
+            last_text = reply.text
+            if parse is None:
+                return reply.text, finish("ok", reply.text, None)
+            try:
+                value = parse(reply.text)
+            except OutputInvalid as exc:
+                problem = str(exc)
+                if reply.finish_reason == "length":
+                    problem += f" (the reply stopped at the {cfg.max_tokens}-token limit; be more concise)"
+                log.info(
+                    "%s: unusable reply from %s (%s), ask %d of %d",
+                    ctx.prompt_id,
+                    cfg.model,
+                    problem,
+                    ask + 1,
+                    asks,
+                )
+                wire = [*wire, {"role": "assistant", "content": reply.text}]
+                wire.append(to_wire([reask_message(problem)], cfg.max_image_side)[0])
+                continue
+            return value, finish("ok", reply.text, None)
+        self.counters.add("failures")
+        finish("invalid", last_text, problem)
+        raise ModelOutputError(
+            f"{ctx.prompt_id or 'completion'} via role {ctx.role} ({cfg.model}): no valid reply after "
+            f"{asks} asks; last problem: {problem}"
+        )
+
+    def _send(
+        self, endpoint: Endpoint, cfg: ModelConfig, wire: list[dict[str, Any]], tally: _Tally
+    ) -> RawReply:
+        """One exchange, retried on 429, timeouts, connection errors and 5xx with backoff."""
+        semaphore = self._semaphore(cfg)
+        retry = 0
+        while True:
+            tally.attempts += 1
+            self.counters.add("http_requests")
+            try:
+                with semaphore:
+                    reply = self.transport.send(
+                        endpoint, wire, temperature=cfg.temperature, max_tokens=cfg.max_tokens
+                    )
+            except TransportFailure as exc:
+                failure = exc.failure
+                if not failure.retryable or retry >= cfg.max_retries:
+                    raise self._error(failure, tally.attempts) from None
+                retry += 1
+                self.counters.add("retries")
+                delay = self._jitter.delay(self.retry, retry, failure.retry_after)
+                log.info(
+                    "%s: %s (HTTP %s); retry %d of %d in %.2fs",
+                    cfg.model, failure.kind, failure.status, retry, cfg.max_retries, delay,
+                )  # fmt: skip
+                time.sleep(delay)  # the backoff itself: the one sleep the design allows
+                continue
+            tally.add(reply)
+            return reply
+
+    def _error(self, failure: Failure, attempts: int) -> ModelRequestError:
+        cls = _ERRORS[failure.kind]
+        what = "rejected the request" if failure.kind == "client" else f"failed after {attempts} attempts"
+        return cls(
+            self.redact(f"model request {what}: {failure.message}"),
+            status_code=failure.status,
+            attempts=attempts,
+        )

@@ -1,0 +1,53 @@
+"""Every prompt the factory sends, one module each, with an id and a version (part of the cache key)."""
+
+from __future__ import annotations
+
+from openmobile_core.errors import ConfigError
+from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.expert_intervention import EXPERT_INTERVENTION
+from openmobile_core.llm.prompts.functionality_extraction import FUNCTIONALITY_EXTRACTION
+from openmobile_core.llm.prompts.monitor import MONITOR
+from openmobile_core.llm.prompts.ping import PING
+from openmobile_core.llm.prompts.reasoning_rewrite import REASONING_REWRITE
+from openmobile_core.llm.prompts.success_judge import SUCCESS_JUDGE
+from openmobile_core.llm.prompts.task_scoring import TASK_SCORING
+from openmobile_core.llm.prompts.task_synthesis import TASK_SYNTHESIS
+from openmobile_core.llm.prompts.text_input import TEXT_INPUT
+
+PROMPTS: dict[str, Prompt] = {
+    p.id: p
+    for p in (
+        FUNCTIONALITY_EXTRACTION,
+        TASK_SYNTHESIS,
+        TASK_SCORING,
+        MONITOR,
+        EXPERT_INTERVENTION,
+        REASONING_REWRITE,
+        SUCCESS_JUDGE,
+        TEXT_INPUT,
+        PING,
+    )
+}
+
+
+def get_prompt(prompt_id: str) -> Prompt:
+    try:
+        return PROMPTS[prompt_id]
+    except KeyError:
+        raise ConfigError(f"unknown prompt {prompt_id!r}; known: {', '.join(sorted(PROMPTS))}") from None
+
+
+__all__ = [
+    "EXPERT_INTERVENTION",
+    "FUNCTIONALITY_EXTRACTION",
+    "MONITOR",
+    "PING",
+    "PROMPTS",
+    "REASONING_REWRITE",
+    "SUCCESS_JUDGE",
+    "TASK_SCORING",
+    "TASK_SYNTHESIS",
+    "TEXT_INPUT",
+    "Prompt",
+    "get_prompt",
+]

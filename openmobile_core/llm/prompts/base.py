@@ -1,0 +1,55 @@
+"""The prompt contract: an id and version, a schema, and prompt building kept apart from parsing.
+
+As in distilabel, ``format_input`` turns a typed input record into chat messages and
+``format_output`` turns the validated reply into the typed output record the stage consumes.
+The same output records are what offline implementations return, so a stage cannot tell (and
+need not care) which backend answered — only ``llm_calls.model`` says.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import ClassVar, Generic, TypeVar
+
+from pydantic import BaseModel
+
+from openmobile_core.llm.messages import Message
+from openmobile_core.llm.structured import parse_reply
+
+In = TypeVar("In")
+Out = TypeVar("Out")
+
+
+class Prompt(ABC, Generic[In, Out]):
+    """One prompt. Bump ``version`` whenever the text or schema changes: it is part of the cache key."""
+
+    id: ClassVar[str]
+    version: ClassVar[str]
+    role: ClassVar[str]  # the role that runs it unless the caller names another
+    schema: ClassVar[type[BaseModel]]
+
+    @abstractmethod
+    def format_input(self, inputs: In) -> list[Message]:
+        """The chat messages for ``inputs``."""
+
+    @abstractmethod
+    def format_output(self, parsed: BaseModel, inputs: In) -> Out:
+        """The output record from a validated reply; may raise ``OutputInvalid`` to trigger a re-ask."""
+
+    def parse(self, text: str, inputs: In) -> Out:
+        """Reply text → output record; raises ``OutputInvalid`` with a message fit for a re-ask."""
+        return self.format_output(parse_reply(self.schema, text), inputs)
+
+    def __repr__(self) -> str:
+        return f"<prompt {self.id} v{self.version}>"
+
+
+def numbered(lines: list[str] | tuple[str, ...], indent: str = "  ") -> str:
+    return "\n".join(f"{indent}{i}. {line}" for i, line in enumerate(lines, 1)) or f"{indent}(none)"
+
+
+def history_block(history: tuple[str, ...] | list[str]) -> str:
+    """Action history as numbered steps, or a note that nothing happened yet."""
+    if not history:
+        return "(no actions yet: this is the first step)"
+    return "\n".join(f"Step {i}: {h}" for i, h in enumerate(history, 1))

@@ -1,0 +1,363 @@
+"""Clock (``com.google.android.deskclock``): alarms, world clocks, timer, stopwatch and settings.
+
+State, seed data and time arithmetic live in ``clock_data``; this module holds the screens and
+the checkers. Every time shown comes from the phone's simulated clock.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from datetime import datetime
+
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps import clock_data as D
+from openmobile_core.sim.apps.clock_alarms import column_spans, columns, register_alarms
+from openmobile_core.sim.apps.clock_data import Alarm, ClockState
+from openmobile_core.sim.apps.clock_screens import register_other
+from openmobile_core.sim.views import View
+
+TAB_TITLES = {"alarm": "Alarm", "clock": "Clock", "timer": "Timer", "stopwatch": "Stopwatch"}
+
+
+def _main_key(c: Ctx) -> str:
+    s: ClockState = c.state
+    if s.tab == "alarm":
+        return "alarm" if s.alarms else "alarm-empty"
+    if s.tab == "clock":
+        return "clock-analog" if s.style == "Analog" else "clock"
+    if s.tab == "timer":
+        return "timer-active" if s.timer_total else "timer"
+    return "stopwatch"
+
+
+class ClockApp(App):
+    package = "com.google.android.deskclock"
+    key = "clock"
+    label = "Clock"
+    launch_screen = "main"
+    main_activity = "com.android.deskclock.DeskClock"
+    icon_color = (66, 133, 244)
+
+    def initial_state(self, rng: random.Random, now: datetime) -> ClockState:
+        return D.initial_state(rng, now)
+
+    def register(self) -> None:
+        self._register_main()
+        register_alarms(self)
+        register_other(self)
+
+    # the four tabs ------------------------------------------------------------------------------
+    def _register_main(self) -> None:
+        @self.screen(
+            "main",
+            title="Clock",
+            kind="tabs",
+            funcs=[
+                ("tab", "Tabs", "Switch between the Alarm, Clock, Timer and Stopwatch tabs"),
+                ("more", "More options", "Open the menu with Settings and Send feedback"),
+                ("alarm", "Alarm", "An alarm with its time and repeat days; open it to edit", "data"),
+                ("enable", "Alarm switch", "Turn this alarm on or off"),
+                ("add_alarm", "Add alarm", "Create a new alarm by picking its time"),
+                ("local_time", "Local time", "The current time and date on the phone", "data"),
+                ("home", "Home clock", "The time in the home time zone", "data"),
+                ("city", "World clock", "The time in another city; tap to remove it", "data"),
+                ("add_city", "Add city", "Search for a city and add its world clock"),
+                ("duration", "Timer duration", "Pick the timer's hours, minutes and seconds"),
+                ("preset", "Timer preset", "Set the timer to a common duration"),
+                ("start_timer", "Start", "Start or resume the timer"),
+                ("pause_timer", "Pause", "Pause the running timer"),
+                ("reset_timer", "Reset", "Stop and discard the timer"),
+                ("add_minute", "+1:00", "Add one minute to the timer"),
+                ("remaining", "Time left", "The time left on the timer", "data"),
+                ("start_sw", "Start", "Start or resume the stopwatch"),
+                ("stop_sw", "Stop", "Stop the stopwatch"),
+                ("lap", "Lap", "Record a lap time on the running stopwatch"),
+                ("reset_sw", "Reset", "Reset the stopwatch to zero and clear the laps"),
+                ("elapsed", "Elapsed time", "The stopwatch's elapsed time", "data"),
+                ("lap_row", "Lap", "A recorded lap with its split and total time", "data"),
+            ],
+            state_key=_main_key,
+        )
+        def main(c: Ctx) -> None:
+            s: ClockState = c.state
+            c.ui.app_bar(
+                TAB_TITLES.get(s.tab, "Clock"),
+                actions=(("more", "More options", c.go("overflow"), c.f("more")),),
+            )
+
+            def select(i: int) -> Callable[[], None]:
+                return lambda: setattr(s, "tab", D.TABS[i])
+
+            tab = s.tab if s.tab in D.TABS else "alarm"
+            c.ui.tabs(D.TAB_LABELS, D.TABS.index(tab), select, func=c.f("tab"))
+            {"alarm": _alarm_tab, "clock": _clock_tab, "timer": _timer_tab, "stopwatch": _stopwatch_tab}[tab](
+                c
+            )
+
+        def _alarm_tab(c: Ctx) -> None:
+            s: ClockState = c.state
+            now = c.now()
+            if not s.alarms:
+                c.ui.empty("No alarms")
+            with c.ui.scroll("alarm_list"):
+                for a in sorted(s.alarms, key=lambda a: (a.hour, a.minute, a.id)):
+
+                    def toggle(a: Alarm = a) -> None:
+                        a.enabled = not a.enabled
+
+                    when = D.schedule(a, now)
+                    c.ui.row(
+                        D.fmt_time(a.hour, a.minute, s.use_24h),
+                        f"{a.label} · {when}" if a.label else when,
+                        on_click=c.go("alarm", aid=a.id),
+                        func=c.f("alarm"),
+                        rid="alarm_row",
+                        trailing="switch",
+                        checked=a.enabled,
+                        on_toggle=toggle,
+                        trailing_func=c.f("enable"),
+                    )
+                c.ui.spacer(220)
+            c.ui.fab("Add alarm", c.go("time_picker"), func=c.f("add_alarm"))
+
+        def _clock_tab(c: Ctx) -> None:
+            s: ClockState = c.state
+            now = c.now()
+            sec = now.second if s.show_seconds else None
+            if s.style == "Analog":
+                top = c.ui.y + 20
+                c.ui.add(
+                    View(
+                        "icon",
+                        "android.widget.ImageView",
+                        (290, top, 790, top + 500),
+                        desc=f"Analog clock, {D.fmt_time(now.hour, now.minute, s.use_24h)}",
+                        style={"icon": "clock"},
+                    )
+                )
+                c.ui.y += 540
+                c.ui.text(
+                    D.fmt_time(now.hour, now.minute, s.use_24h, sec),
+                    size=T.TITLE,
+                    align="center",
+                    rid="digital_clock",
+                    func=c.f("local_time"),
+                )
+            else:
+                c.ui.text(
+                    D.fmt_time(now.hour, now.minute, s.use_24h, sec),
+                    size=150,
+                    h=280,
+                    bold=True,
+                    align="center",
+                    rid="digital_clock",
+                    func=c.f("local_time"),
+                )
+            c.ui.text(
+                f"{now:%a}, {now:%b} {now.day}",
+                color=T.TEXT2,
+                align="center",
+                rid="date",
+                func=c.f("local_time"),
+            )
+            with c.ui.scroll("city_list"):
+                if s.auto_home and s.home_city != s.device_city:
+                    there = D.city_time(now, s.device_city, s.home_city)
+                    c.ui.row(
+                        f"Home ({s.home_city})",
+                        D.city_summary(now, s.device_city, s.home_city),
+                        func=c.f("home"),
+                        rid="home_clock",
+                        icon="clock",
+                        meta=D.fmt_time(there.hour, there.minute, s.use_24h),
+                    )
+                for city in s.cities:
+                    there = D.city_time(now, s.device_city, city)
+                    c.ui.row(
+                        city,
+                        D.city_summary(now, s.device_city, city),
+                        on_click=c.go("city_remove", city=city),
+                        func=c.f("city"),
+                        rid="city_row",
+                        meta=D.fmt_time(there.hour, there.minute, s.use_24h),
+                    )
+                if not s.cities:
+                    c.ui.empty("No world clocks")
+                c.ui.spacer(220)
+            c.ui.fab("Add city", c.go("city_search"), func=c.f("add_city"))
+
+        def _timer_tab(c: Ctx) -> None:
+            s: ClockState = c.state
+            now = c.now()
+            if not s.timer_total:
+                cols = column_spans(3)
+                c.ui.spacer(40)
+                columns(c, ["Hours", "Minutes", "Seconds"], cols)
+                for i, (attr, n) in enumerate((("timer_h", 24), ("timer_m", 60), ("timer_s", 60))):
+                    c.ui.picker(
+                        f"timer_{attr[-1]}",
+                        [f"{v:02d}" for v in range(n)],
+                        getattr(s, attr),
+                        lambda v, attr=attr: setattr(s, attr, v),
+                        label=["Hours", "Minutes", "Seconds"][i],
+                        x=cols[i],
+                        func=c.f("duration"),
+                        advance=i == 2,
+                    )
+                presets = [("1 min", 1), ("5 min", 5), ("10 min", 10), ("15 min", 15), ("30 min", 30)]
+
+                def preset(i: int) -> Callable[[], None]:
+                    def handler() -> None:
+                        s.timer_h, s.timer_m, s.timer_s = 0, presets[i][1], 0
+
+                    return handler
+
+                current = (s.timer_h, s.timer_m, s.timer_s)
+                chosen = next((i for i, p in enumerate(presets) if current == (0, p[1], 0)), None)
+                c.ui.chips([p[0] for p in presets], chosen, preset, func=c.f("preset"))
+                total = s.timer_h * 3600 + s.timer_m * 60 + s.timer_s
+
+                def start() -> None:
+                    if total:
+                        s.timer_total = s.timer_remaining = total
+                        s.timer_since = c.now()
+
+                c.ui.spacer(40)
+                c.ui.button("Start", start, func=c.f("start_timer"), rid="start", enabled=total > 0)
+                return
+            left = D.timer_left(s, now)
+            running = s.timer_since is not None
+            c.ui.spacer(120)
+            c.ui.text(
+                D.fmt_duration(left) if left or not running else "Time's up",
+                size=150,
+                h=280,
+                bold=True,
+                align="center",
+                rid="timer_time",
+                func=c.f("remaining"),
+            )
+            status = "Running" if running and left else ("Paused" if not running else "Timer expired")
+            c.ui.text(
+                f"{status} · {D.fmt_duration(s.timer_total)} timer",
+                color=T.TEXT2,
+                align="center",
+                rid="status",
+            )
+            c.ui.spacer(80)
+
+            def pause() -> None:
+                s.timer_remaining = D.timer_left(s, c.now())
+                s.timer_since = None
+
+            def resume() -> None:
+                if s.timer_remaining:
+                    s.timer_since = c.now()
+
+            def reset() -> None:
+                s.timer_total = s.timer_remaining = 0
+                s.timer_since = None
+
+            def add_minute() -> None:
+                s.timer_remaining = D.timer_left(s, c.now()) + 60
+                s.timer_total += 60
+                if s.timer_since is not None:
+                    s.timer_since = c.now()
+
+            if not running:
+                first = ("Resume", resume, c.f("start_timer"))
+            elif left:
+                first = ("Pause", pause, c.f("pause_timer"))
+            else:
+                first = ("Stop", reset, c.f("reset_timer"))
+            c.ui.buttons([first, ("Reset", reset, c.f("reset_timer"))])
+            c.ui.button("+1:00", add_minute, func=c.f("add_minute"), style="outlined", rid="add_minute")
+
+        def _stopwatch_tab(c: Ctx) -> None:
+            s: ClockState = c.state
+            elapsed = D.stopwatch_elapsed(s, c.now())
+            running = s.sw_since is not None
+            c.ui.spacer(80)
+            c.ui.text(
+                D.fmt_stopwatch(elapsed),
+                size=140,
+                h=260,
+                bold=True,
+                align="center",
+                rid="stopwatch_time",
+                func=c.f("elapsed"),
+            )
+
+            def start() -> None:
+                s.sw_since = c.now()
+
+            def stop() -> None:
+                s.sw_accum = D.stopwatch_elapsed(s, c.now())
+                s.sw_since = None
+
+            def lap() -> None:
+                s.laps.append(D.stopwatch_elapsed(s, c.now()))
+
+            def reset() -> None:
+                s.sw_accum, s.sw_since, s.laps = 0, None, []
+
+            c.ui.spacer(40)
+            if running:
+                c.ui.buttons([("Stop", stop, c.f("stop_sw")), ("Lap", lap, c.f("lap"))])
+            elif elapsed:
+                c.ui.buttons([("Start", start, c.f("start_sw")), ("Reset", reset, c.f("reset_sw"))])
+            else:
+                c.ui.button("Start", start, func=c.f("start_sw"), rid="start")
+            if s.laps:
+                c.ui.header(f"Laps ({len(s.laps)})")
+            with c.ui.scroll("lap_list"):
+                for i in range(len(s.laps) - 1, -1, -1):
+                    split = s.laps[i] - (s.laps[i - 1] if i else 0)
+                    c.ui.row(
+                        f"Lap {i + 1}",
+                        f"Total {D.fmt_stopwatch(s.laps[i])}",
+                        func=c.f("lap_row"),
+                        rid="lap_row",
+                        meta=D.fmt_stopwatch(split),
+                    )
+
+    # alarms ----------------------------------------------------------------------------------------
+    def checkers(self) -> dict[str, Callable[..., bool]]:
+        def day_set(names: list[str]) -> list[int]:
+            return sorted(D.DAYS.index(n[:3].title()) for n in names if n[:3].title() in D.DAYS)
+
+        return {
+            "alarm_exists": lambda s, hour, minute: bool(D.alarms_at(s, hour, minute)),
+            "alarm_absent": lambda s, hour, minute: not D.alarms_at(s, hour, minute),
+            "alarm_enabled": lambda s, hour, minute: any(a.enabled for a in D.alarms_at(s, hour, minute)),
+            "alarm_disabled": lambda s, hour, minute: (
+                bool(D.alarms_at(s, hour, minute))
+                and not any(a.enabled for a in D.alarms_at(s, hour, minute))
+            ),
+            "alarm_label_is": lambda s, hour, minute, label: any(
+                a.label == label for a in D.alarms_at(s, hour, minute)
+            ),
+            "alarm_repeats_on": lambda s, hour, minute, days: any(
+                a.days == day_set(days) for a in D.alarms_at(s, hour, minute)
+            ),
+            "alarm_vibrate_is": lambda s, hour, minute, on: any(
+                a.vibrate == on for a in D.alarms_at(s, hour, minute)
+            ),
+            "alarm_sound_is": lambda s, hour, minute, sound: any(
+                a.sound == sound for a in D.alarms_at(s, hour, minute)
+            ),
+            "alarm_count_is": lambda s, n: len(s.alarms) == n,
+            "world_clock_exists": lambda s, city: city in s.cities,
+            "world_clock_absent": lambda s, city: city not in s.cities,
+            "timer_running": lambda s: s.timer_total > 0 and s.timer_since is not None,
+            "timer_duration_is": lambda s, seconds: s.timer_total == seconds,
+            "stopwatch_running": lambda s: s.sw_since is not None,
+            "stopwatch_laps_at_least": lambda s, n: len(s.laps) >= n,
+            "clock_style_is": lambda s, style: s.style == style,
+            "home_time_zone_is": lambda s, city: s.home_city == city,
+            "snooze_length_is": lambda s, minutes: s.snooze == minutes,
+            "alarm_volume_is": lambda s, level: s.alarm_volume == level,
+            "use_24h_is": lambda s, on: s.use_24h == on,
+        }

@@ -1,0 +1,263 @@
+"""Expense's add/edit form with its category dialog and date picker, the delete confirmation, and the
+settings choice dialogs (currency, first day of week)."""
+
+from __future__ import annotations
+
+import calendar
+from collections.abc import Callable
+from datetime import date
+
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps.expense_data import (
+    CATEGORIES,
+    CURRENCIES,
+    MONTHS,
+    WEEK_STARTS,
+    Expense,
+    ExpenseState,
+    find_expense,
+    money,
+    nice_date,
+    parse_cents,
+)
+from openmobile_core.sim.views import Entry
+
+
+def register_forms(app: App) -> None:
+    """Register the form, picker and dialog screens on ``app`` (called from ``ExpenseApp.register``)."""
+    S = ExpenseState
+
+    @app.screen(
+        "form",
+        title="Add expense",
+        kind="form",
+        activity=".ui.expense.ExpenseEntryActivity",
+        funcs=[
+            ("name", "Name", "Type what the money was spent on"),
+            ("amount", "Amount", "Type the amount spent, like 12.50"),
+            ("category", "Category", "Choose the expense's category"),
+            ("date", "Date", "Pick the date of the expense"),
+            ("note", "Note", "Type an optional note"),
+            ("save", "Save", "Save the expense"),
+        ],
+        state_key=lambda c: "edit" if c.arg("expense") is not None else "",
+    )
+    def form(c: Ctx) -> None:
+        s: S = c.state
+        e = find_expense(s, c.arg("expense"))
+        editing = c.arg("expense") is not None
+        title = "Edit expense" if editing else "Add expense"
+        if editing and e is None:
+            c.ui.app_bar(title, back=c.back())
+            c.ui.empty("This expense was deleted")
+            return
+        cat = c.arg("category") or (e.category if e else "Food")
+        day = date.fromisoformat(c.arg("day")) if c.arg("day") else (e.day if e else c.now().date())
+
+        def save() -> None:
+            name = c.form("name").strip()
+            cents = parse_cents(c.form("amount"))
+            if not name:
+                c.set_arg("error", "Enter a name for the expense")
+                return
+            if cents is None:
+                c.set_arg("error", "Enter an amount greater than 0, like 12.50")
+                return
+            note = c.form("note").strip()
+            if e is not None:
+                e.name, e.cents, e.category, e.note, e.day = name, cents, cat, note, day
+            else:
+                s.expenses.append(Expense(s.next_id, name, cents, cat, note, day))
+                s.next_id += 1
+            c.pop()
+
+        c.ui.app_bar(title, back=c.back(), actions=(("check", "Save", save, c.f("save")),))
+        with c.ui.scroll("form_scroll"):
+            c.ui.field("name", "Name", value=e.name if e else "", hint="e.g. Lunch", func=c.f("name"))
+            c.ui.field(
+                "amount",
+                "Amount",
+                value=f"{e.cents / 100:.2f}" if e else "",
+                hint="0.00",
+                func=c.f("amount"),
+            )
+            c.ui.spacer(16)
+            c.ui.row("Category", cat, on_click=c.go("category", current=cat), func=c.f("category"), icon=cat)
+            c.ui.row(
+                "Date",
+                nice_date(day),
+                on_click=c.go("date", day=day.isoformat()),
+                func=c.f("date"),
+                icon="calendar",
+            )
+            c.ui.field("note", "Note", value=e.note if e else "", func=c.f("note"), on_submit=save)
+            if c.arg("error"):
+                c.ui.text(c.arg("error"), size=T.SMALL, color=T.DANGER, rid="error")
+            c.ui.button("Save", save, func=c.f("save"))
+
+    @app.screen(
+        "category",
+        title="Category",
+        kind="dialog",
+        overlay=True,
+        funcs=[
+            ("option", "Category", "Choose the category of the expense"),
+            ("cancel", "Cancel", "Keep the current category"),
+        ],
+    )
+    def category(c: Ctx) -> None:
+        def pick(cat: str) -> Callable[[], None]:
+            def handler() -> None:
+                entry_below(c).args["category"] = cat
+                c.pop()
+
+            return handler
+
+        current = c.arg("current")
+        c.ui.dialog(
+            "Category",
+            items=[(cat, pick(cat), c.f("option")) for cat in CATEGORIES],
+            choice=CATEGORIES.index(current) if current in CATEGORIES else -1,
+            buttons=[("Cancel", c.back(), c.f("cancel"))],
+        )
+
+    @app.screen(
+        "date",
+        title="Select date",
+        kind="picker",
+        funcs=[
+            ("month", "Month", "Pick the month"),
+            ("day", "Day", "Pick the day of the month"),
+            ("year", "Year", "Pick the year"),
+            ("selected", "Selected date", "The date that will be set", "data"),
+            ("ok", "OK", "Use the selected date"),
+            ("today", "Today", "Jump to today's date"),
+        ],
+    )
+    def date_(c: Ctx) -> None:
+        base = date.fromisoformat(c.arg("day")) if c.arg("day") else c.now().date()
+        y, m = c.arg("y", base.year), c.arg("m", base.month)
+        ndays = calendar.monthrange(y, m)[1]
+        d = min(c.arg("d", base.day), ndays)
+        chosen = date(y, m, d)
+        years = list(range(min(2024, y), max(2027, y) + 1))
+
+        def ok() -> None:
+            entry_below(c).args["day"] = chosen.isoformat()
+            c.pop()
+
+        def today() -> None:
+            now = c.now().date()
+            c.set_arg("y", now.year)
+            c.set_arg("m", now.month)
+            c.set_arg("d", now.day)
+
+        c.ui.app_bar("Select date", back=c.back())
+        c.ui.spacer(40)
+        c.ui.text(nice_date(chosen), size=T.TITLE, bold=True, h=160, align="center", func=c.f("selected"))
+        c.ui.spacer(60)
+        w = (T.WIDTH - 2 * T.MARGIN) // 3
+        x = T.MARGIN
+        c.ui.picker(
+            "month_picker",
+            MONTHS,
+            m - 1,
+            lambda i: c.set_arg("m", i + 1),
+            label="Month",
+            x=(x, x + w),
+            func=c.f("month"),
+            advance=False,
+        )
+        c.ui.picker(
+            "day_picker",
+            [str(i) for i in range(1, ndays + 1)],
+            d - 1,
+            lambda i: c.set_arg("d", i + 1),
+            label="Day",
+            x=(x + w, x + 2 * w),
+            func=c.f("day"),
+            advance=False,
+        )
+        c.ui.picker(
+            "year_picker",
+            [str(v) for v in years],
+            years.index(y),
+            lambda i: c.set_arg("y", years[i]),
+            label="Year",
+            x=(x + 2 * w, x + 3 * w),
+            func=c.f("year"),
+        )
+        c.ui.spacer(60)
+        c.ui.buttons([("OK", ok, c.f("ok")), ("Today", today, c.f("today"))])
+
+    @app.screen(
+        "delete",
+        title="Delete expense",
+        kind="dialog",
+        overlay=True,
+        funcs=[
+            ("confirm", "Delete", "Permanently delete the expense"),
+            ("cancel", "Cancel", "Keep the expense"),
+        ],
+    )
+    def delete(c: Ctx) -> None:
+        s: S = c.state
+        e = find_expense(s, c.arg("expense"))
+
+        def confirm() -> None:
+            if e is not None and e in s.expenses:
+                s.expenses.remove(e)
+            c.pop()
+            stack = c.phone.s.stacks[c.app.package]
+            if stack and stack[-1].screen == "detail" and stack[-1].args.get("expense") == c.arg("expense"):
+                c.pop()
+
+        what = f"{e.name} ({money(e.cents, s.currency)})" if e is not None else "This expense"
+        c.ui.dialog(
+            "Delete expense?",
+            message=f"{what} will be removed.",
+            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("confirm"))],
+        )
+
+    def choice_dialog(screen: str, title: str, attr: str, options: list[tuple[str, str]], what: str) -> None:
+        @app.screen(
+            screen,
+            title=title,
+            kind="dialog",
+            overlay=True,
+            funcs=[
+                ("option", title, f"Choose the {what}"),
+                ("cancel", "Cancel", "Close without changing"),
+            ],
+        )
+        def dialog(c: Ctx) -> None:
+            s: S = c.state
+
+            def pick(value: str) -> Callable[[], None]:
+                def handler() -> None:
+                    setattr(s, attr, value)
+                    c.pop()
+
+                return handler
+
+            values = [v for v, _ in options]
+            current = getattr(s, attr)
+            c.ui.dialog(
+                title,
+                items=[(label, pick(v), c.f("option")) for v, label in options],
+                choice=values.index(current) if current in values else -1,
+                buttons=[("Cancel", c.back(), c.f("cancel"))],
+            )
+
+    choice_dialog("currency", "Currency", "currency", CURRENCIES, "currency amounts are shown in")
+    choice_dialog(
+        "first_day", "First day of week", "first_day", [(d, d) for d in WEEK_STARTS], "day weeks start on"
+    )
+
+
+def entry_below(c: Ctx) -> Entry:
+    """The stack entry under this screen's (the form a dialog or picker fills in)."""
+    stack = c.phone.s.stacks[c.app.package]
+    i = next(i for i, e in enumerate(stack) if e is c.entry)
+    return stack[max(0, i - 1)]

@@ -1,0 +1,346 @@
+"""The Tasks app's task editor, due-date picker and its choice and delete dialogs.
+
+The editor keeps its non-text values (due date, priority, list, completed) in its own stack entry's
+args; the picker and the choice dialogs stacked above it write into that entry, so nothing is saved
+until the user taps Save.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from datetime import date, timedelta
+from typing import Any
+
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps import tasks_data as D
+from openmobile_core.sim.apps.tasks_data import Task, TasksState
+from openmobile_core.sim.views import Entry
+
+S = TasksState
+FULL_MONTHS = [
+    "January",
+    "February",
+    "March",
+    "April",
+    "May",
+    "June",
+    "July",
+    "August",
+    "September",
+    "October",
+    "November",
+    "December",
+]
+
+FULL_WEEKDAYS = ["Monday", "Tuesday", "Wednesday", "Thursday", "Friday", "Saturday", "Sunday"]
+
+
+def editor_entry(c: Ctx) -> Entry | None:
+    """The stack entry under this screen (the editor, for the picker and choice dialogs)."""
+    stack = c.phone.s.stacks[c.app.package]
+    return stack[-2] if len(stack) >= 2 else None
+
+
+def edit_args(t: Task) -> dict[str, Any]:
+    due = t.due.isoformat() if t.due else None
+    return dict(id=t.id, due=due, priority=t.priority, list=t.list_name, done=t.done)
+
+
+def new_args(c: Ctx) -> dict[str, Any]:
+    s: S = c.state
+    name = s.filter[5:] if s.filter.startswith("list:") else s.default_list
+    due = c.now().date().isoformat() if s.filter == "today" else None
+    return dict(id=None, due=due, priority=s.default_priority, list=name, done=False)
+
+
+def register_editor(app: App) -> None:
+    @app.screen(
+        "edit",
+        title="Task editor",
+        kind="form",
+        activity="com.todoroo.astrid.activity.TaskEditActivity",
+        funcs=[
+            ("title", "Task title", "Type the task's title"),
+            ("description", "Description", "Type notes or details for the task"),
+            ("due", "Due date", "Pick the task's due date or remove it"),
+            ("priority", "Priority", "Choose the task's priority: high, medium, low or none"),
+            ("list", "List", "Choose which task list the task belongs to"),
+            ("done", "Completed", "Mark the task as completed or not completed"),
+            ("delete", "Delete", "Delete this task"),
+            ("save", "Save", "Save the task with the entered details"),
+        ],
+    )
+    def edit(c: Ctx) -> None:
+        s: S = c.state
+        a = c.entry.args
+        for key, value in new_args(c).items():
+            a.setdefault(key, value)
+        task = D.find(s, a.get("id"))
+        today = c.now().date()
+
+        def save() -> None:
+            title = c.form("title").strip()
+            if not title:
+                return
+            target = task
+            if target is None:
+                target = Task(s.next_id, title, a["list"])
+                s.next_id += 1
+                s.tasks.append(target)
+            target.title = title
+            target.description = c.form("description").strip()
+            target.due = date.fromisoformat(a["due"]) if a["due"] else None
+            target.priority, target.done = a["priority"], a["done"]
+            target.list_name = a["list"] if a["list"] in s.lists else "Inbox"
+            c.pop()
+
+        def delete() -> None:
+            if s.confirm_delete:
+                c.push("delete", id=task.id)
+            else:
+                s.tasks.remove(task)
+                c.pop()
+
+        actions: tuple = (("check", "Save", save, c.f("save")),)
+        if task is not None:
+            actions = (("delete", "Delete task", delete, c.f("delete")), *actions)
+        c.ui.app_bar("New task" if task is None else "Edit task", back=c.back(), actions=actions)
+        due = date.fromisoformat(a["due"]) if a["due"] else None
+        y, m, d = (due or today).year, (due or today).month, (due or today).day
+        with c.ui.scroll("editor"):
+            c.ui.field(
+                "title", "Task title", value=task.title if task else "", func=c.f("title"), rid="task_title"
+            )
+            c.ui.field(
+                "description",
+                "Description",
+                value=task.description if task else "",
+                multiline=True,
+                lines=2,
+                func=c.f("description"),
+                rid="task_description",
+            )
+            c.ui.spacer(16)
+            c.ui.row(
+                "Due date",
+                D.fmt_due(due, today) if due else "No due date",
+                on_click=c.go("due_picker", y=y, m=m, d=d),
+                func=c.f("due"),
+                rid="due_row",
+            )
+            c.ui.row(
+                "Priority",
+                D.PRIORITY_LABELS[a["priority"]],
+                on_click=c.go("priority", target="task"),
+                func=c.f("priority"),
+                rid="priority_row",
+            )
+            c.ui.row(
+                "List",
+                a["list"],
+                on_click=c.go("list_choice", target="task"),
+                func=c.f("list"),
+                rid="list_row",
+            )
+            c.ui.switch_row(
+                "Completed",
+                a["done"],
+                lambda: a.__setitem__("done", not a["done"]),
+                func=c.f("done"),
+                rid="done_row",
+            )
+            c.ui.button("Save", save, func=c.f("save"))
+
+    @app.screen(
+        "due_picker",
+        title="Due date",
+        kind="picker",
+        funcs=[
+            ("quick", "Quick dates", "Pick today, tomorrow or next week as the due date"),
+            ("day", "Day", "Pick the day of the month"),
+            ("month", "Month", "Pick the month"),
+            ("year", "Year", "Pick the year"),
+            ("ok", "OK", "Use the picked date as the task's due date"),
+            ("clear", "Clear", "Remove the task's due date"),
+            ("cancel", "Cancel", "Keep the task's previous due date"),
+        ],
+    )
+    def due_picker(c: Ctx) -> None:
+        a = c.entry.args
+        today = c.now().date()
+        for key, value in (("y", today.year), ("m", today.month), ("d", today.day)):
+            a.setdefault(key, value)
+        y, m = a["y"], a["m"]
+        dim = (date(y + (m == 12), m % 12 + 1, 1) - date(y, m, 1)).days
+        dd = min(a["d"], dim)
+        years = list(range(2024, 2036))
+        quick = [today, today + timedelta(days=1), today + timedelta(days=7)]
+
+        def setter(key: str, base: int) -> Callable[[int], None]:
+            def change(i: int) -> None:
+                a[key] = base + i
+
+            return change
+
+        def jump(i: int) -> Callable[[], None]:
+            return lambda: a.update(y=quick[i].year, m=quick[i].month, d=quick[i].day)
+
+        def commit(value: str | None) -> Callable[[], None]:
+            def handler() -> None:
+                below = editor_entry(c)
+                if below is not None:
+                    below.args["due"] = value
+                c.pop()
+
+            return handler
+
+        picked = date(y, m, dd)
+        c.ui.app_bar("Due date", back=c.back())
+        c.ui.text(
+            f"{FULL_WEEKDAYS[picked.weekday()]}, {FULL_MONTHS[m - 1]} {dd}, {y}",
+            size=T.TITLE - 4,
+            bold=True,
+            h=160,
+            align="center",
+        )
+        c.ui.chips(
+            ["Today", "Tomorrow", "Next week"],
+            quick.index(picked) if picked in quick else None,
+            jump,
+            func=c.f("quick"),
+        )
+        c.ui.spacer(30)
+        c.ui.picker(
+            "day_picker",
+            [str(i) for i in range(1, dim + 1)],
+            dd - 1,
+            setter("d", 1),
+            label="Day",
+            x=(48, 330),
+            func=c.f("day"),
+            advance=False,
+        )
+        c.ui.picker(
+            "month_picker",
+            [n[:3] for n in FULL_MONTHS],
+            m - 1,
+            setter("m", 1),
+            label="Month",
+            x=(330, 750),
+            func=c.f("month"),
+            advance=False,
+        )
+        c.ui.picker(
+            "year_picker",
+            [str(v) for v in years],
+            years.index(y) if y in years else 0,
+            setter("y", years[0]),
+            label="Year",
+            x=(750, 1032),
+            func=c.f("year"),
+        )
+        c.ui.spacer(40)
+        c.ui.buttons(
+            [
+                ("OK", commit(picked.isoformat()), c.f("ok")),
+                ("Clear", commit(None), c.f("clear")),
+                ("Cancel", c.back(), c.f("cancel")),
+            ]
+        )
+
+
+def register_dialogs(app: App) -> None:
+    def choice(
+        screen: str,
+        title: str,
+        options: Callable[[Ctx], list[tuple[str, Any]]],
+        key: str,
+        default_attr: str,
+        what: str,
+    ) -> None:
+        """A single-choice dialog writing the editor's ``key`` arg, or ``default_attr`` of the state
+        when opened from settings (``target="default"``) or when ``key`` is empty."""
+
+        @app.screen(
+            screen,
+            title=title,
+            kind="dialog",
+            overlay=True,
+            funcs=[("option", title, f"Choose {what}"), ("cancel", "Cancel", "Close without changing")],
+        )
+        def dialog(c: Ctx) -> None:
+            s: S = c.state
+            below = editor_entry(c)
+            to_state = c.arg("target") != "task" or below is None
+
+            def pick(value: Any) -> Callable[[], None]:
+                def handler() -> None:
+                    if to_state:
+                        setattr(s, default_attr, value)
+                    else:
+                        below.args[key] = value
+                    c.pop()
+
+                return handler
+
+            opts = options(c)
+            values = [v for _, v in opts]
+            current = getattr(s, default_attr) if to_state else below.args.get(key)
+            c.ui.dialog(
+                title,
+                items=[(label, pick(v), c.f("option")) for label, v in opts],
+                choice=values.index(current) if current in values else -1,
+                buttons=[("Cancel", c.back(), c.f("cancel"))],
+            )
+
+    choice(
+        "priority",
+        "Priority",
+        lambda c: [(D.PRIORITY_LABELS[p], p) for p in D.PRIORITIES],
+        "priority",
+        "default_priority",
+        "the task's priority",
+    )
+    choice(
+        "list_choice",
+        "List",
+        lambda c: [(n, n) for n in c.state.lists],
+        "list",
+        "default_list",
+        "the task list",
+    )
+    choice(
+        "sort",
+        "Sort",
+        lambda c: [(D.SORT_LABELS[k], k) for k in D.SORTS],
+        "",
+        "sort",
+        "how tasks are ordered: by due date, priority or title",
+    )
+
+    @app.screen(
+        "delete",
+        title="Delete task",
+        kind="dialog",
+        overlay=True,
+        funcs=[
+            ("delete", "Delete", "Delete the task for good"),
+            ("cancel", "Cancel", "Keep the task"),
+        ],
+    )
+    def delete(c: Ctx) -> None:
+        s: S = c.state
+        task = D.find(s, c.arg("id"))
+
+        def confirm() -> None:
+            if task is not None and task in s.tasks:
+                s.tasks.remove(task)
+            c.pop()
+            c.pop()
+
+        c.ui.dialog(
+            "Delete task?",
+            message=f'"{task.title}" will be deleted.' if task else "This task no longer exists.",
+            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("delete"))],
+        )

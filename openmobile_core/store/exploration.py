@@ -1,0 +1,106 @@
+"""Sessions, observations, transitions and the per-app blacklist of exploration."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any
+
+from openmobile_core.store.db import Store
+from openmobile_core.store.ids import stable_id
+
+
+def session_id(run_id: str, app: str, index: int) -> str:
+    return stable_id("sess", run_id, app, index)
+
+
+def observation_id(session: str, step: int) -> str:
+    return stable_id("obs", session, step)
+
+
+def transition_id(session: str, step: int) -> str:
+    return stable_id("tr", session, step)
+
+
+@dataclass(frozen=True, slots=True)
+class SessionRecord:
+    """Everything one exploration session produced, written together or not at all."""
+
+    session: dict[str, Any]
+    observations: list[dict[str, Any]]
+    transitions: list[dict[str, Any]]
+    blacklist: list[dict[str, Any]]
+
+
+class ExplorationRepo:
+    def __init__(self, store: Store) -> None:
+        self.store = store
+
+    def write_session(self, record: SessionRecord) -> None:
+        with self.store.transaction() as cur:
+            self.store.upsert("observations", record.observations, cur=cur)
+            self.store.upsert("transitions", record.transitions, cur=cur)
+            if record.blacklist:
+                self.store.upsert("blacklist", record.blacklist, cur=cur)
+            # The session row goes last: its presence marks the session complete for resume.
+            self.store.upsert("sessions", [record.session], cur=cur)
+
+    def done_sessions(self, run_id: str, app: str) -> set[int]:
+        rows = self.store.cursor().execute(
+            "SELECT session_index FROM sessions WHERE run_id = ? AND app = ?", [run_id, app]
+        ).fetchall()
+        return {r[0] for r in rows}
+
+    def blacklist(self, run_id: str, app: str) -> set[str]:
+        rows = self.store.cursor().execute(
+            "SELECT signature FROM blacklist WHERE run_id = ? AND app = ?", [run_id, app]
+        ).fetchall()
+        return {r[0] for r in rows}
+
+    def tried_counts(self, run_id: str, app: str) -> Counter[str]:
+        rows = self.store.cursor().execute(
+            "SELECT target_signature, count(*) FROM transitions WHERE run_id = ? AND app = ? "
+            "AND target_signature IS NOT NULL GROUP BY target_signature",
+            [run_id, app],
+        ).fetchall()
+        return Counter({r[0]: r[1] for r in rows})
+
+    def app_summary(self, run_id: str) -> list[dict[str, Any]]:
+        """Per app: sessions, observations, transitions, distinct elements acted on, left-app count."""
+        rows = self.store.cursor().execute(
+            """
+            SELECT s.app,
+                   count(DISTINCT s.id) AS sessions,
+                   (SELECT count(*) FROM observations o WHERE o.run_id = s.run_id AND o.app = s.app),
+                   (SELECT count(*) FROM transitions t WHERE t.run_id = s.run_id AND t.app = s.app),
+                   (SELECT count(DISTINCT target_signature) FROM transitions t
+                     WHERE t.run_id = s.run_id AND t.app = s.app AND target_signature IS NOT NULL),
+                   (SELECT count(*) FROM transitions t WHERE t.run_id = s.run_id AND t.app = s.app AND t.left_app),
+                   (SELECT count(DISTINCT gt_state_id) FROM observations o
+                     WHERE o.run_id = s.run_id AND o.app = s.app)
+            FROM sessions s WHERE s.run_id = ? GROUP BY s.app, s.run_id ORDER BY s.app
+            """,
+            [run_id],
+        ).fetchall()
+        keys = ("app", "sessions", "observations", "transitions", "distinct_elements", "left_app", "gt_states")
+        return [dict(zip(keys, r, strict=True)) for r in rows]
+
+    def transitions_with_blobs(self, run_id: str) -> list[tuple[str, str, str, str]]:
+        """(transition id, from sha, to sha, app) for integrity checks."""
+        return self.store.cursor().execute(
+            """
+            SELECT t.id, a.screenshot_sha, b.screenshot_sha, t.app FROM transitions t
+            LEFT JOIN observations a ON a.id = t.from_observation_id
+            LEFT JOIN observations b ON b.id = t.to_observation_id
+            WHERE t.run_id = ?
+            """,
+            [run_id],
+        ).fetchall()
+
+    def gt_states(self, run_id: str, app: str | None = None) -> set[str]:
+        sql = "SELECT DISTINCT gt_state_id FROM observations WHERE run_id = ? AND gt_state_id IS NOT NULL"
+        params: list[Any] = [run_id]
+        if app:
+            sql += " AND app = ?"
+            params.append(app)
+        return {r[0] for r in self.store.cursor().execute(sql, params).fetchall()}

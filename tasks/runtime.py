@@ -1,0 +1,78 @@
+"""Process-wide resources the tasks share: one store per data dir, one device pool per spec.
+
+Prefect tasks take ids, paths and frozen configs; the live objects those name are looked up here,
+so that every task thread of the flow process uses the one DuckDB connection and the one pool.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from pathlib import Path
+
+from openmobile_core.config import DevicesConfig, Settings
+from openmobile_core.device.pool import DevicePool
+from openmobile_core.explore.text import RoleTextSource
+from openmobile_core.llm.client import ModelClient
+from openmobile_core.llm.keys import resolve_api_keys
+from openmobile_core.llm.prompts.text_input import TextInputPrompt
+from openmobile_core.sim.apps import all_apps
+from openmobile_core.store import Store
+
+_lock = threading.Lock()
+_stores: dict[Path, Store] = {}
+_pools: dict[tuple[str, int, str], DevicePool] = {}
+_clients: dict[tuple[Path, str], ModelClient] = {}
+
+
+def store_for(data_dir: Path | str) -> Store:
+    key = Path(data_dir).resolve()
+    with _lock:
+        store = _stores.get(key)
+        if store is None:
+            store = Store(key)
+            _stores[key] = store
+        return store
+
+
+def pool_for(devices: DevicesConfig, seed: int) -> DevicePool:
+    key = (devices.spec, seed, devices.model_dump_json())
+    with _lock:
+        pool = _pools.get(key)
+        if pool is None:
+            pool = DevicePool(devices.spec, devices, seed=seed)
+            _pools[key] = pool
+        return pool
+
+
+def client_for(settings: Settings) -> ModelClient:
+    """One model client per data dir and model configuration; keys come from the environment here,
+    at the entry of the flow process, and nowhere else."""
+    store = store_for(settings.data_dir)
+    key = (Path(settings.data_dir).resolve(), settings.models.model_dump_json())
+    with _lock:
+        client = _clients.get(key)
+        if client is None:
+            client = ModelClient(settings.models, store=store, api_keys=resolve_api_keys(settings.models, os.environ),
+                                 seed=settings.seed)
+            _clients[key] = client
+        return client
+
+
+def text_source_for(settings: Settings, run_id: str | None = None, shard_id: str | None = None) -> RoleTextSource:
+    client = client_for(settings).bind(run_id=run_id, shard_id=shard_id)
+    prompt = TextInputPrompt()
+    return RoleTextSource(lambda request: client.run(prompt, request).text,
+                          app_names={a.package: a.label for a in all_apps()})
+
+
+def close_all() -> None:
+    """Close pools and stores (end of a CLI process, or between tests)."""
+    with _lock:
+        for pool in _pools.values():
+            pool.close()
+        for store in _stores.values():
+            store.close()
+        _pools.clear()
+        _stores.clear()
+        _clients.clear()

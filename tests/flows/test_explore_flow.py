@@ -1,0 +1,108 @@
+"""The exploration flow on a real temporary Prefect server: shards, task runs, rerun of failures."""
+
+from __future__ import annotations
+
+import asyncio
+
+import pytest
+from typer.testing import CliRunner
+
+from openmobile_cli.main import app
+from openmobile_core.config import Settings
+from openmobile_core.store.exploration import ExplorationRepo
+from openmobile_core.store.runs import RunRepo
+from tasks.runtime import close_all, store_for
+
+pytestmark = [pytest.mark.prefect, pytest.mark.slow]
+APPS = ["com.android.settings", "com.google.android.deskclock", "com.google.android.contacts"]
+
+
+@pytest.fixture(autouse=True)
+def _fresh_runtime():
+    yield
+    close_all()
+
+
+def _settings(data_dir, **extra) -> Settings:
+    base = {"data_dir": str(data_dir), "orchestration": {"retries": 1, "retry_delay": 0.0}}
+    for key, value in extra.items():
+        base[key] = value
+    return Settings.model_validate(base)
+
+
+def _task_runs(flow_run_id: str) -> list:
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.filters import FlowRunFilter, FlowRunFilterId, TaskRunFilter
+
+    async def fetch():
+        async with get_client() as client:
+            return await client.read_task_runs(
+                flow_run_filter=FlowRunFilter(id=FlowRunFilterId(any_=[flow_run_id])),
+                task_run_filter=TaskRunFilter(),
+            )
+
+    return asyncio.run(fetch())
+
+
+def test_explore_flow_one_task_run_per_shard_and_idempotent(prefect_server, data_dir):
+    from prefect import flow as prefect_flow  # noqa: F401 - the server fixture must be up first
+
+    from flows.explore import explore_flow
+
+    settings = _settings(data_dir, devices={"spec": "sim:2"})
+    state = explore_flow(run="r1", apps=APPS, sessions_per_app=2, steps=4, config=settings.model_dump(mode="json"),
+                         return_state=True)
+    summary = state.result()
+    assert sorted(summary["done"]) == sorted(APPS) and not summary["failed"], summary
+    store = store_for(data_dir)
+    repo = ExplorationRepo(store)
+    stats = {r["app"]: r for r in repo.app_summary("r1")}
+    assert all(stats[a]["sessions"] == 2 and stats[a]["transitions"] == 8 for a in APPS)
+    for _tid, from_sha, to_sha, _app in repo.transitions_with_blobs("r1"):
+        assert from_sha and to_sha and store.blobs.exists(from_sha) and store.blobs.exists(to_sha)
+    runs = _task_runs(str(state.state_details.flow_run_id))
+    names = sorted(r.name for r in runs if r.name.startswith("explore:"))
+    assert names == sorted(f"explore:{a}" for a in APPS)
+    shards = RunRepo(store).shards(run_id="r1", stage="explore")
+    assert {s.status for s in shards} == {"done"} and all(s.flow_run_id for s in shards)
+    before = store.table_counts()
+    again = explore_flow(run="r1", apps=APPS, sessions_per_app=2, steps=4, config=settings.model_dump(mode="json"))
+    assert sorted(again["skipped"]) == sorted(APPS)
+    assert store.table_counts() == before
+
+
+def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_dir, tmp_path):
+    cfg = tmp_path / "faulty.yaml"
+    cfg.write_text(
+        f"data_dir: {data_dir}\norchestration:\n  retries: 1\n  retry_delay: 0\n"
+        "devices:\n  spec: sim:2\n  sim:\n    disconnect_rate: 0.2\n"
+    )
+    runner = CliRunner()
+    args = ["--config", str(cfg), "explore", "--apps", ",".join(APPS), "--sessions", "3", "--steps", "5",
+            "--run", "r1"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 1, result.output
+    assert "failed" in result.output and "rerun --failed" in result.output
+    close_all()
+    status = runner.invoke(app, ["--data-dir", str(data_dir), "status", "--run", "r1", "--json"])
+    rows = __import__("json").loads(status.output)
+    failed = [r for r in rows if r["status"] == "failed"]
+    assert failed and all("Disconnected" in (r["last_error"] or "") for r in failed)
+    store = store_for(data_dir)
+    # No half-written session: every transition belongs to a complete session.
+    orphans = store.cursor().execute(
+        "SELECT count(*) FROM transitions t WHERE NOT EXISTS (SELECT 1 FROM sessions s WHERE s.id = t.session_id)"
+    ).fetchone()[0]
+    assert orphans == 0
+    close_all()
+    healthy = tmp_path / "healthy.yaml"
+    healthy.write_text(f"data_dir: {data_dir}\ndevices:\n  spec: sim:2\n")
+    result = runner.invoke(app, ["--config", str(healthy), "rerun", "--failed", "--run", "r1"])
+    assert result.exit_code == 0, result.output
+    close_all()
+    rows = __import__("json").loads(runner.invoke(app, ["--data-dir", str(data_dir), "status", "--run", "r1",
+                                                         "--json"]).output)
+    assert {r["status"] for r in rows} == {"done"}
+    store = store_for(data_dir)
+    stats = {r["app"]: r for r in ExplorationRepo(store).app_summary("r1")}
+    assert all(stats[a]["sessions"] == 3 and stats[a]["transitions"] == 15 for a in APPS)

@@ -2,20 +2,52 @@
 
 from __future__ import annotations
 
-import typer
+from typing import Annotated
 
+import typer
+from rich.table import Table
+
+from openmobile_cli.commands_explore import report, run_explore
 from openmobile_cli.context import console, ctx_of
-from openmobile_core.store import Store
 
 
 def register(app: typer.Typer) -> None:
     @app.command()
-    def run(ctx: typer.Context) -> None:
-        """Run the pipeline stages that exist so far on the embedded default (sim phone, offline models)."""
-        settings = ctx_of(ctx).settings()
-        with Store(settings.data_dir) as store:
-            counts = store.table_counts()
-            version = store.schema_version()
-        console.print(f"[bold]OpenMobile Factory[/bold] — store at {settings.db_path} (schema v{version})")
-        console.print(f"devices: {settings.devices.spec}; models: offline backend unless configured")
-        console.print("tables: " + ", ".join(f"{k}={v}" for k, v in counts.items()))
+    def run(
+        ctx: typer.Context,
+        run: Annotated[str, typer.Option(help="run name")] = "demo",
+        sessions: Annotated[int, typer.Option(help="exploration sessions per app")] = 2,
+        devices: Annotated[str | None, typer.Option(help="device pool spec")] = None,
+    ) -> None:
+        """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
+        simulated phone with offline models (no emulator, no API key)."""
+        from flows.explore import resolve_apps
+        from tasks.runtime import store_for
+
+        settings = ctx_of(ctx).settings(**{"devices.spec": devices})
+        apps = resolve_apps("all")
+        console.print(f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(apps)} apps × "
+                      f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
+                      f"(models: {_models(settings)})")
+        summary = run_explore(settings, run, apps, sessions)
+        store = store_for(settings.data_dir)
+        from openmobile_core.store.exploration import ExplorationRepo
+
+        table = Table(title=f"exploration of run {run}")
+        table.add_column("app", no_wrap=True)
+        for column in ("sessions", "screens seen", "transitions", "distinct elements", "true states"):
+            table.add_column(column)
+        for row in ExplorationRepo(store).app_summary(run):
+            table.add_row(row["app"], str(row["sessions"]), str(row["observations"]), str(row["transitions"]),
+                          str(row["distinct_elements"]), str(row["gt_states"]))
+        console.print(table)
+        console.print(f"data: {settings.db_path} (DuckDB) and {settings.data_dir / 'blobs'} (screenshots)\n"
+                      f"next: `openmobile status --run {run}`; see docs/explore.md for the tables")
+        report(summary, "explore")
+
+
+def _models(settings) -> str:
+    from openmobile_core.config import ROLES
+
+    used = {settings.models.role(r).model for r in ROLES}
+    return "offline backend" if used == {"offline"} else ", ".join(sorted(used))

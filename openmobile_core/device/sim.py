@@ -16,16 +16,16 @@ from openmobile_core.sim.render import blank_png
 
 # Seconds per operation on a real emulator over adb, roughly; scaled by SimConfig.latency_scale.
 LATENCY = {
-    "screenshot": 0.12,
-    "hierarchy": 0.09,
-    "tap": 0.05,
+    "screenshot": 0.25,
+    "hierarchy": 0.2,
+    "tap": 0.1,
     "long_press": 1.0,
-    "swipe": 0.35,
-    "type_text": 0.12,
-    "press_key": 0.05,
-    "launch_app": 0.6,
+    "swipe": 0.4,
+    "type_text": 0.2,
+    "press_key": 0.1,
+    "launch_app": 0.8,
     "stop_app": 0.2,
-    "foreground": 0.03,
+    "foreground": 0.05,
 }
 
 

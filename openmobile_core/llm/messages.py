@@ -7,7 +7,7 @@ import json
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from openmobile_core.llm.images import draw_action_box, png_data_url, prepare_png
+from openmobile_core.llm.images import png_data_url, prepare_png
 from openmobile_core.ui.element import Bounds
 
 Role = Literal["system", "user", "assistant"]
@@ -134,12 +134,7 @@ def to_wire(messages: tuple[Message, ...] | list[Message], max_image_side: int) 
             if isinstance(part, TextPart):
                 content.append({"type": "text", "text": part.text})
             else:
-                png = draw_action_box(part.png, part.mark) if part.mark else part.png
-                content.append(
-                    {
-                        "type": "image_url",
-                        "image_url": {"url": png_data_url(prepare_png(png, max_image_side))},
-                    }
-                )
+                png = prepare_png(part.png, max_image_side, part.mark)
+                content.append({"type": "image_url", "image_url": {"url": png_data_url(png)}})
         out.append({"role": message.role, "content": content})
     return out

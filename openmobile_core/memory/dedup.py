@@ -28,14 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from openmobile_core.memory.phash import (
-    DEFAULT_HASH_SIZE,
-    hamming_rows,
-    hash_bits,
-    hex_to_int,
-    pack_words,
-    unpack_bits,
-)
+from openmobile_core.memory.phash import DEFAULT_HASH_SIZE, hamming_rows, hash_bits, hex_to_int, pack_words
 
 DEFAULT_THRESHOLD = 0.95
 _BLOCK = 1024
@@ -43,7 +36,7 @@ _MIN_BLOCK = 32
 _BRUTE_WORDS = 1 << 22  # words in one brute-force XOR temporary (32 MiB)
 _INDEX_MIN_REPS = 64  # below this many representatives a brute-force pass is cheaper
 _MIN_CHUNK_BITS = 8  # smaller chunks collide too often for the index to pay
-_MAX_CHUNK_BITS = 62  # a chunk key must fit an int64
+_MAX_CHUNK_BITS = 24  # chunk bits in a key (with the chunk number and the group: one int64)
 
 
 @dataclass(frozen=True, slots=True)
@@ -197,48 +190,43 @@ def assign_vectorised(
     nbits = hash_bits(hash_size)
     t = max_distance(threshold, nbits)
     n = len(screens)
-    rep_pos = np.zeros(n, dtype=np.int64)
-    dist = np.zeros(n, dtype=np.int64)
-    ordinal = np.zeros(n, dtype=np.int64)
     if n == 0:
-        return Assignment(rep_pos, dist, ordinal)
+        empty = np.zeros(0, dtype=np.int64)
+        return Assignment(empty, empty, empty)
+    words = pack_words([s.phash for s in screens], nbits)
+    if per_app:
+        codes: dict[str, int] = {}
+        groups = np.fromiter((codes.setdefault(s.app, len(codes)) for s in screens), dtype=np.int64, count=n)
+    else:
+        groups = np.zeros(n, dtype=np.int64)
     # Identical hashes in a group always get the same representative (the same comparisons against
-    # a list that only grows at its end), so only distinct (group, hash) pairs are clustered.
-    unique_of: dict[tuple[str, str], int] = {}
-    u_hex: list[str] = []
-    u_first: list[int] = []
-    group_members: dict[str, list[int]] = {}
-    inverse = [0] * n
-    for pos, screen in enumerate(screens):
-        group = screen.app if per_app else ""
-        key = (group, screen.phash)
-        j = unique_of.get(key)
-        if j is None:
-            j = unique_of[key] = len(u_hex)
-            u_hex.append(screen.phash)
-            u_first.append(pos)
-            group_members.setdefault(group, []).append(j)
-        inverse[pos] = j
-    words = pack_words(u_hex, nbits)
-    chunks = _chunk_bounds(nbits, t)
-    keys = (
-        _chunk_keys(unpack_bits(u_hex, nbits), chunks) if index is not False and chunks is not None else None
+    # a list that only grows at its end), so only distinct (group, hash) rows are clustered.
+    rows = np.empty((n, words.shape[1] + 1), dtype=np.uint64)
+    rows[:, 0] = groups
+    rows[:, 1:] = words
+    _, first, inverse = np.unique(
+        rows.view(np.dtype((np.void, rows.shape[1] * 8))).ravel(), return_index=True, return_inverse=True
     )
-    u_rep = np.zeros(len(u_hex), dtype=np.int64)  # unique id of the representative
-    u_dist = np.zeros(len(u_hex), dtype=np.int64)
-    first = np.asarray(u_first, dtype=np.int64)
-    for members in group_members.values():
-        ids = np.asarray(members, dtype=np.int64)
-        rep_of, d, reps = _assign_group(
-            words[ids], keys[ids] if keys is not None else None, t, block_size, forced=index is True
-        )
-        u_rep[ids] = ids[reps[rep_of]]
-        u_dist[ids] = d
-        ordinal[first[ids[reps]]] = np.arange(len(reps))
-    inv = np.asarray(inverse, dtype=np.int64)
-    rep_pos = first[u_rep[inv]]
-    dist = u_dist[inv]
-    return Assignment(rep_pos, dist, ordinal)
+    order = np.argsort(first, kind="stable")
+    u_pos = first[order]  # positions of the distinct rows, first seen first
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    u_of = rank[inverse.ravel()]
+    u_words, u_groups = words[u_pos], groups[u_pos]
+    keys = None
+    if index is not False:
+        keys = _chunk_keys(u_words, u_groups, nbits, t)
+    rep_of, u_dist, reps = _assign_all(u_words, u_groups, keys, t, block_size, forced=index is True)
+    # ordinal: creation order of a representative within its group
+    rep_groups = u_groups[reps]
+    by_group = np.argsort(rep_groups, kind="stable")
+    sorted_groups = rep_groups[by_group]
+    starts = np.searchsorted(sorted_groups, sorted_groups, side="left")
+    rep_ordinal = np.empty(reps.size, dtype=np.int64)
+    rep_ordinal[by_group] = np.arange(reps.size) - starts
+    ordinal = np.zeros(n, dtype=np.int64)
+    ordinal[u_pos[reps]] = rep_ordinal
+    return Assignment(u_pos[reps[rep_of[u_of]]], u_dist[u_of], ordinal)
 
 
 def greedy_dedup(
@@ -263,61 +251,57 @@ def greedy_dedup(
 # --- the vectorised core ---------------------------------------------------------------------------------
 
 
-def _assign_group(
-    words: np.ndarray, keys: np.ndarray | None, t: int, block: int, *, forced: bool
+def _assign_all(
+    words: np.ndarray, groups: np.ndarray, keys: np.ndarray | None, t: int, block: int, *, forced: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For one group of distinct hashes in first-seen order: the creation index of each one's
-    representative, the distance to it, and the representatives' local indices in creation order."""
+    """For distinct hashes in first-seen order: the creation index of each one's representative,
+    the distance to it, and the representatives' indices in creation order. Only hashes of the
+    same group are ever compared (group-qualified chunk keys, or a group mask)."""
     n, nwords = words.shape
     rep_of = np.zeros(n, dtype=np.int64)
     dist = np.zeros(n, dtype=np.int64)
-    rep_local = np.zeros(n, dtype=np.int64)
-    rep_words = np.zeros((min(n, 1024), nwords), dtype=np.uint64)
+    rep_index = np.zeros(n, dtype=np.int64)
+    rep_words = np.zeros((n, nwords), dtype=np.uint64)
+    rep_groups = np.zeros(n, dtype=np.int64)
     n_reps = 0
-    chunk_index = _ChunkIndex(keys.shape[1]) if keys is not None else None
+    chunk_index = _ChunkIndex() if keys is not None else None
     start = 0
     while start < n:
         # Blocks grow with the representatives: early on most screens are new and the block's own
         # pairwise pass dominates, later most match an existing representative.
         stop = min(n, start + min(block, max(_MIN_BLOCK, n_reps)))
-        q = words[start:stop]
+        q, qg = words[start:stop], groups[start:stop]
         found = np.full(stop - start, -1, dtype=np.int64)
         found_d = np.zeros(stop - start, dtype=np.int64)
         if n_reps:
             done = False
             if chunk_index is not None and keys is not None and (forced or n_reps >= _INDEX_MIN_REPS):
-                done = chunk_index.match(
-                    q, keys[start:stop], rep_words[:n_reps], t, found, found_d, forced=forced
-                )
+                done = chunk_index.match(q, keys[start:stop], rep_words, t, found, found_d, forced=forced)
             if not done:
-                _brute_match(q, rep_words[:n_reps], t, found, found_d)
+                _brute_match(q, qg, rep_words[:n_reps], rep_groups[:n_reps], t, found, found_d)
         pending = np.flatnonzero(found < 0)
+        new_local = pending
         if pending.size:
-            is_rep, first_rep, d_rep = _greedy_within(q[pending], t)
+            is_rep, first_rep, d_rep = _greedy_within(q[pending], qg[pending], t)
             order = np.cumsum(is_rep) - 1  # creation order among the block's new representatives
             found[pending] = n_reps + np.where(is_rep, order, order[np.maximum(first_rep, 0)])
             found_d[pending] = np.where(is_rep, 0, d_rep)
             new_local = pending[is_rep]
-        else:
-            new_local = pending
         rep_of[start:stop] = found
         dist[start:stop] = found_d
         count = int(new_local.size)
         if count:
-            if n_reps + count > rep_words.shape[0]:
-                grown = np.zeros((max(2 * rep_words.shape[0], n_reps + count), nwords), dtype=np.uint64)
-                grown[:n_reps] = rep_words[:n_reps]
-                rep_words = grown
             rep_words[n_reps : n_reps + count] = q[new_local]
-            rep_local[n_reps : n_reps + count] = start + new_local
+            rep_groups[n_reps : n_reps + count] = qg[new_local]
+            rep_index[n_reps : n_reps + count] = start + new_local
             if chunk_index is not None and keys is not None:
                 chunk_index.add(keys[start + new_local], np.arange(n_reps, n_reps + count))
             n_reps += count
         start = stop
-    return rep_of, dist, rep_local[:n_reps]
+    return rep_of, dist, rep_index[:n_reps]
 
 
-def _greedy_within(q: np.ndarray, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _greedy_within(q: np.ndarray, qg: np.ndarray, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The greedy rule among ``q`` alone (in order): which become representatives, and for the others
     the index of the first representative within ``t`` and the distance to it.
 
@@ -326,7 +310,7 @@ def _greedy_within(q: np.ndarray, t: int) -> tuple[np.ndarray, np.ndarray, np.nd
     The earliest undecided screen is always decided, so the rounds end (usually after two or three)."""
     p = q.shape[0]
     d = hamming_rows(q[:, None, :], q[None, :, :])
-    earlier = np.tril(d <= t, -1)
+    earlier = np.tril((d <= t) & (qg[:, None] == qg[None, :]), -1)
     is_rep = ~earlier.any(axis=1)
     is_non = np.zeros(p, dtype=bool)
     undecided = ~is_rep
@@ -343,8 +327,16 @@ def _greedy_within(q: np.ndarray, t: int) -> tuple[np.ndarray, np.ndarray, np.nd
     return is_rep, first, d_first
 
 
-def _brute_match(q: np.ndarray, reps: np.ndarray, t: int, found: np.ndarray, found_d: np.ndarray) -> None:
-    """Earliest representative within ``t`` for every query (−1 stays where there is none)."""
+def _brute_match(
+    q: np.ndarray,
+    qg: np.ndarray,
+    reps: np.ndarray,
+    rep_groups: np.ndarray,
+    t: int,
+    found: np.ndarray,
+    found_d: np.ndarray,
+) -> None:
+    """Earliest same-group representative within ``t`` for every query (−1 stays where none is)."""
     nwords = q.shape[1]
     step = max(1, _BRUTE_WORDS // max(1, q.shape[0] * nwords))
     for r0 in range(0, reps.shape[0], step):
@@ -352,7 +344,7 @@ def _brute_match(q: np.ndarray, reps: np.ndarray, t: int, found: np.ndarray, fou
         if not pending.size:
             return
         d = hamming_rows(q[pending][:, None, :], reps[None, r0 : r0 + step, :])
-        ok = d <= t
+        ok = (d <= t) & (qg[pending][:, None] == rep_groups[None, r0 : r0 + step])
         has = ok.any(axis=1)
         if has.any():
             first = ok[has].argmax(axis=1)
@@ -362,7 +354,8 @@ def _brute_match(q: np.ndarray, reps: np.ndarray, t: int, found: np.ndarray, fou
 
 
 def _chunk_bounds(nbits: int, t: int) -> np.ndarray | None:
-    """Bit offsets of ``m ≥ t + 1`` near-equal chunks, or None when the index cannot help."""
+    """Bit offsets of ``m ≥ t + 1`` near-equal chunks of at most ``_MAX_CHUNK_BITS`` bits, or None
+    when the chunks would be too small for the index to pay."""
     if t < 0:
         return None
     m = max(t + 1, -(-nbits // _MAX_CHUNK_BITS))
@@ -371,30 +364,43 @@ def _chunk_bounds(nbits: int, t: int) -> np.ndarray | None:
     return np.linspace(0, nbits, m + 1).round().astype(np.int64)
 
 
-def _chunk_keys(bits: np.ndarray, bounds: np.ndarray | None) -> np.ndarray:
-    assert bounds is not None
-    keys = np.zeros((bits.shape[0], len(bounds) - 1), dtype=np.int64)
-    for c in range(len(bounds) - 1):
+def _chunk_keys(words: np.ndarray, groups: np.ndarray, nbits: int, t: int) -> np.ndarray | None:
+    """``(n, m)`` int64 keys ``chunk number | group | chunk bits``: equal keys = same chunk of the
+    same group with the same bits. None when the index does not apply."""
+    bounds = _chunk_bounds(nbits, t)
+    if bounds is None:
+        return None
+    m = len(bounds) - 1
+    group_bits = max(1, int(groups.max()).bit_length()) if groups.size else 1
+    chunk_id_bits = max(1, (m - 1).bit_length())
+    if chunk_id_bits + group_bits + _MAX_CHUNK_BITS > 63:
+        return None
+    raw = np.ascontiguousarray(words.astype(">u8")).view(np.uint8)
+    bits = np.unpackbits(raw, axis=1)[:, raw.shape[1] * 8 - nbits :]
+    # Chunk values as one float matrix product (exact: every value is below 2**24).
+    weights = np.zeros((nbits, m), dtype=np.float64)
+    for c in range(m):
         s, e = int(bounds[c]), int(bounds[c + 1])
-        weights = np.left_shift(np.int64(1), np.arange(e - s - 1, -1, -1, dtype=np.int64))
-        keys[:, c] = bits[:, s:e].astype(np.int64) @ weights
-    return keys
+        weights[s:e, c] = 2.0 ** np.arange(e - s - 1, -1, -1)
+    values = (bits.astype(np.float64) @ weights).astype(np.int64)
+    chunk_ids = np.arange(m, dtype=np.int64) << (group_bits + _MAX_CHUNK_BITS)
+    return values | (groups.astype(np.int64) << _MAX_CHUNK_BITS)[:, None] | chunk_ids[None, :]
 
 
 class _ChunkIndex:
-    """Per chunk, the representatives' chunk values sorted (with their creation indices)."""
+    """Every representative's chunk keys in one sorted array, with its creation index alongside."""
 
-    def __init__(self, m: int) -> None:
-        self.sorted_keys = [np.zeros(0, dtype=np.int64) for _ in range(m)]
-        self.rep_ids = [np.zeros(0, dtype=np.int64) for _ in range(m)]
+    def __init__(self) -> None:
+        self.sorted_keys = np.zeros(0, dtype=np.int64)
+        self.rep_ids = np.zeros(0, dtype=np.int64)
 
     def add(self, keys: np.ndarray, ids: np.ndarray) -> None:
-        for c in range(keys.shape[1]):
-            order = np.argsort(keys[:, c], kind="stable")
-            new_keys, new_ids = keys[order, c], ids[order]
-            at = np.searchsorted(self.sorted_keys[c], new_keys, side="right")
-            self.sorted_keys[c] = np.insert(self.sorted_keys[c], at, new_keys)
-            self.rep_ids[c] = np.insert(self.rep_ids[c], at, new_ids)
+        flat = keys.ravel()
+        flat_ids = np.repeat(ids, keys.shape[1])
+        order = np.argsort(flat, kind="stable")
+        at = np.searchsorted(self.sorted_keys, flat[order], side="right")
+        self.sorted_keys = np.insert(self.sorted_keys, at, flat[order])
+        self.rep_ids = np.insert(self.rep_ids, at, flat_ids[order])
 
     def match(
         self,
@@ -409,36 +415,27 @@ class _ChunkIndex:
     ) -> bool:
         """Fill ``found``/``found_d`` like ``_brute_match``; False (nothing done) when the candidates
         would cost more than comparing brute force (unless ``forced``)."""
-        b = q.shape[0]
-        spans = []
-        total = 0
-        for c, sk in enumerate(self.sorted_keys):
-            lo = np.searchsorted(sk, q_keys[:, c], side="left")
-            hi = np.searchsorted(sk, q_keys[:, c], side="right")
-            spans.append((lo, hi - lo))
-            total += int((hi - lo).sum())
-        if not forced and total * 3 > b * reps.shape[0]:
+        b, m = q_keys.shape
+        flat = q_keys.ravel()
+        lo = np.searchsorted(self.sorted_keys, flat, side="left")
+        cnt = np.searchsorted(self.sorted_keys, flat, side="right") - lo
+        total = int(cnt.sum())
+        n_reps = int(self.rep_ids.size // m) if m else 0
+        if not forced and total * 3 > b * n_reps:
             return False
         if total == 0:
             return True
-        q_idx_parts, r_parts = [], []
-        for c, (lo, cnt) in enumerate(spans):
-            k = int(cnt.sum())
-            if not k:
-                continue
-            q_idx = np.repeat(np.arange(b), cnt)
-            offsets = np.arange(k) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-            q_idx_parts.append(q_idx)
-            r_parts.append(self.rep_ids[c][np.repeat(lo, cnt) + offsets])
-        q_idx = np.concatenate(q_idx_parts)
-        r_idx = np.concatenate(r_parts)
+        q_idx = np.repeat(np.repeat(np.arange(b), m), cnt)
+        offsets = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        r_idx = self.rep_ids[np.repeat(lo, cnt) + offsets]
         d = hamming_rows(q[q_idx], reps[r_idx])
         ok = d <= t
         if not ok.any():
             return True
-        best = np.full(b, np.iinfo(np.int64).max, dtype=np.int64)
+        sentinel = np.iinfo(np.int64).max
+        best = np.full(b, sentinel, dtype=np.int64)
         np.minimum.at(best, q_idx[ok], r_idx[ok])
-        rows = np.flatnonzero(best != np.iinfo(np.int64).max)
+        rows = np.flatnonzero(best != sentinel)
         found[rows] = best[rows]
         found_d[rows] = hamming_rows(q[rows], reps[best[rows]])
         return True

@@ -148,8 +148,17 @@ def popcount(words: np.ndarray) -> np.ndarray:
 
 
 def hamming_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamming distances between rows of packed words (broadcasting over leading axes)."""
-    return popcount(np.bitwise_xor(a, b)).sum(axis=-1, dtype=np.int32)
+    """Hamming distances between rows of packed words (broadcasting over leading axes), uint16.
+
+    Word by word: one XOR + popcount + add per word on whole arrays is much faster than a
+    reduction over a short last axis."""
+    nwords = a.shape[-1]
+    if b.shape[-1] != nwords:
+        raise ValueError(f"hashes of {nwords} and {b.shape[-1]} words")
+    acc = popcount(np.bitwise_xor(a[..., 0], b[..., 0])).astype(np.uint16)
+    for w in range(1, nwords):
+        acc += popcount(np.bitwise_xor(a[..., w], b[..., w]))
+    return acc
 
 
 def hamming_hex(a: str, b: str) -> int:

@@ -231,7 +231,7 @@ class _Painter:
                     T.TINY,
                     p["primary"] if focused else p["text2"],
                 )
-            shown = "•" * len(v.text) if v.password else v.text
+            shown = "*" * len(v.text) if v.password else v.text
             inner = (rect[0] + 36, rect[1] + 8, rect[2] - 36, rect[3] - 8)
             if shown:
                 self.text(

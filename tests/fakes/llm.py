@@ -44,7 +44,11 @@ def scores_reply(request: RecordedRequest) -> str:
 def elements_reply(request: RecordedRequest) -> str:
     return json.dumps(
         [
-            {"type": "functionality", "label": "Wi-Fi", "description": "Toggles Wi-Fi in Settings > Network."},
+            {
+                "type": "functionality",
+                "label": "Wi-Fi",
+                "description": "Toggles Wi-Fi in Settings > Network.",
+            },
             {"type": "data", "label": "Home network", "description": "The saved network's name."},
         ]
     )

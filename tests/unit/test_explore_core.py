@@ -66,7 +66,7 @@ def test_session_records_consistent_rows(data_dir):
     with Store(data_dir) as store:
         dev = SimDevice("sim-0", seed=0)
         spec = SessionSpec("r1", SETTINGS, 0, 10, run_seed=7)
-        record, stats = run_session(dev, spec, RandomWalk(ExploreConfig()), AppMemory(), TEXT, store.blobs)
+        record, _ = run_session(dev, spec, RandomWalk(ExploreConfig()), AppMemory(), TEXT, store.blobs)
         assert len(record.transitions) == 10
         obs_ids = {o["id"] for o in record.observations}
         for t in record.transitions:

@@ -24,7 +24,11 @@ runner = CliRunner()
 
 
 def _route(request):
-    return elements_reply(request) if "GUI screenshot analysis expert" in request.text() else scores_reply(request)
+    return (
+        elements_reply(request)
+        if "GUI screenshot analysis expert" in request.text()
+        else scores_reply(request)
+    )
 
 
 def _write_config(tmp_path: Path, data_dir: Path, base_url: str) -> Path:
@@ -40,7 +44,11 @@ def _write_config(tmp_path: Path, data_dir: Path, base_url: str) -> Path:
 def test_llm_check_reports_model_latency_and_cost(tmp_path, data_dir):
     with FakeOpenAIServer() as server:
         config = _write_config(tmp_path, data_dir, server.base_url)
-        result = runner.invoke(app, ["llm", "check", "--role", "judge", "-c", str(config), "--json"], env={"CLI_TEST_KEY": "k-123456"})
+        result = runner.invoke(
+            app,
+            ["llm", "check", "--role", "judge", "-c", str(config), "--json"],
+            env={"CLI_TEST_KEY": "k-123456"},
+        )
         assert result.exit_code == 0, result.output
         payload = json.loads(result.output)
         assert payload["model"] == "openai/gpt-4o-mini" and payload["ok"] is True and payload["cost_usd"] > 0
@@ -50,7 +58,9 @@ def test_llm_check_reports_model_latency_and_cost(tmp_path, data_dir):
         assert server.requests[-1].headers["authorization"] == "Bearer EMPTY"  # never a provider env key
         offline = runner.invoke(app, ["llm", "check", "--role", "annotator", "-c", str(config)])
         assert offline.exit_code == 0 and "offline" in offline.output
-        missing = runner.invoke(app, ["llm", "check", "--role", "judge", "-c", str(config)], env={"CLI_TEST_KEY": ""})
+        missing = runner.invoke(
+            app, ["llm", "check", "--role", "judge", "-c", str(config)], env={"CLI_TEST_KEY": ""}
+        )
         assert missing.exit_code == 2 and "CLI_TEST_KEY" in missing.output
 
 
@@ -60,10 +70,16 @@ def test_costs_shows_tokens_and_cost_per_role_and_model(tmp_path, data_dir):
         settings = load_config(config, env={})
         keys = resolve_api_keys(settings.models, {"CLI_TEST_KEY": "k-123456"})
         with Store(settings.data_dir) as store:
-            client = ModelClient(settings.models, store=store, api_keys=keys, run_id="run-a", retry=FAST_RETRY)
-            client.map(TASK_SCORING, [ScoringInput("Clock", f"Set alarm number {i} for 7 AM") for i in range(3)])
+            client = ModelClient(
+                settings.models, store=store, api_keys=keys, run_id="run-a", retry=FAST_RETRY
+            )
+            client.map(
+                TASK_SCORING, [ScoringInput("Clock", f"Set alarm number {i} for 7 AM") for i in range(3)]
+            )
             client.run(TASK_SCORING, ScoringInput("Clock", "Rate this on the generator"), role="generator")
-            client.run(FUNCTIONALITY_EXTRACTION, AnnotationInput("Contacts", b"png", CONTACTS_XML, "Contacts"))
+            client.run(
+                FUNCTIONALITY_EXTRACTION, AnnotationInput("Contacts", b"png", CONTACTS_XML, "Contacts")
+            )
             client.bind(run_id="run-b").run(TASK_SCORING, ScoringInput("Clock", "Another run's task"))
 
     result = runner.invoke(app, ["costs", "--run", "run-a", "--json", "-c", str(config)])
@@ -88,4 +104,6 @@ def test_costs_shows_tokens_and_cost_per_role_and_model(tmp_path, data_dir):
     assert table.exit_code == 0
     for needle in ("judge", "generator", "annotator", "gpt-4o-mini", "unknown", "total"):
         assert needle in table.output
-    assert "no model calls recorded" in runner.invoke(app, ["costs", "--run", "nope", "-c", str(config)]).output
+    assert (
+        "no model calls recorded" in runner.invoke(app, ["costs", "--run", "nope", "-c", str(config)]).output
+    )

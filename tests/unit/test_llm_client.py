@@ -35,7 +35,9 @@ def server():
 
 
 def _client(server, store=None, run_id="r1", **overrides) -> ModelClient:
-    return ModelClient(fake_models(server.base_url, **overrides), store=store, run_id=run_id, retry=FAST_RETRY)
+    return ModelClient(
+        fake_models(server.base_url, **overrides), store=store, run_id=run_id, retry=FAST_RETRY
+    )
 
 
 def _task(i: int = 0) -> ScoringInput:
@@ -123,9 +125,11 @@ def test_slow_reply_times_out_and_the_retry_succeeds():
 
 
 def test_timeouts_on_every_attempt_end_in_a_timeout_error():
-    with FakeOpenAIServer(lambda r: Reply(content=VALID, delay=3.0)) as server:
-        with pytest.raises(ModelTimeoutError) as info:
-            _client(server, timeout=0.3, max_retries=1).run(TASK_SCORING, _task())
+    with (
+        FakeOpenAIServer(lambda r: Reply(content=VALID, delay=3.0)) as server,
+        pytest.raises(ModelTimeoutError) as info,
+    ):
+        _client(server, timeout=0.3, max_retries=1).run(TASK_SCORING, _task())
     assert is_transient(info.value) and len(server.requests) == 2
 
 
@@ -167,7 +171,9 @@ def test_unknown_model_has_null_cost_flagged(server, data_dir):
 
 def test_concurrency_per_model_is_bounded_by_max_concurrency():
     with FakeOpenAIServer(scores_reply, latency=0.15) as server:
-        outcomes = _client(server, max_concurrency=3).map(TASK_SCORING, [_task(i) for i in range(12)], max_workers=8)
+        outcomes = _client(server, max_concurrency=3).map(
+            TASK_SCORING, [_task(i) for i in range(12)], max_workers=8
+        )
     assert all(o.ok for o in outcomes)
     assert 2 <= server.max_in_flight <= 3
 
@@ -187,7 +193,10 @@ def test_identical_concurrent_calls_send_one_request(data_dir):
     with FakeOpenAIServer(scores_reply, latency=0.2) as server, Store(data_dir) as store:
         client = _client(server, store)
         results: list[TaskScores] = []
-        threads = [threading.Thread(target=lambda: results.append(client.run(TASK_SCORING, _task()))) for _ in range(6)]
+        threads = [
+            threading.Thread(target=lambda: results.append(client.run(TASK_SCORING, _task())))
+            for _ in range(6)
+        ]
         for t in threads:
             t.start()
         for t in threads:
@@ -200,8 +209,12 @@ def test_free_text_completion_is_cached_too(server, data_dir):
     server.responder = lambda r: "Hello there"
     with Store(data_dir) as store:
         client = _client(server, store)
-        first = client.complete("judge", [system("be brief"), user("say hello")], prompt_id="greet", prompt_version="1")
-        second = client.complete("judge", [system("be brief"), user("say hello")], prompt_id="greet", prompt_version="1")
+        first = client.complete(
+            "judge", [system("be brief"), user("say hello")], prompt_id="greet", prompt_version="1"
+        )
+        second = client.complete(
+            "judge", [system("be brief"), user("say hello")], prompt_id="greet", prompt_version="1"
+        )
     assert first.value == second.value == "Hello there" and second.info.cached and len(server.requests) == 1
 
 
@@ -213,7 +226,9 @@ def test_acceptance_200_calls_survive_429s_and_malformed_replies_and_rerun_sends
         models = fake_models(server.base_url, roles=("judge", "annotator"))
         client = ModelClient(models, store=store, run_id="run1", retry=FAST_RETRY)
         half = len(tasks) // 2
-        outcomes = client.map(TASK_SCORING, tasks[:half]) + client.map(TASK_SCORING, tasks[half:], role="annotator")
+        outcomes = client.map(TASK_SCORING, tasks[:half]) + client.map(
+            TASK_SCORING, tasks[half:], role="annotator"
+        )
         assert all(o.ok for o in outcomes), [str(o.error) for o in outcomes if not o.ok][:3]
         assert all(isinstance(o.value, TaskScores) for o in outcomes)
         n429 = server.fault_log.count("429")
@@ -224,13 +239,17 @@ def test_acceptance_200_calls_survive_429s_and_malformed_replies_and_rerun_sends
 
         server.reset_log()
         rerun = ModelClient(models, store=store, run_id="run2", retry=FAST_RETRY)
-        again = rerun.map(TASK_SCORING, tasks[:half]) + rerun.map(TASK_SCORING, tasks[half:], role="annotator")
+        again = rerun.map(TASK_SCORING, tasks[:half]) + rerun.map(
+            TASK_SCORING, tasks[half:], role="annotator"
+        )
         assert server.requests == []
         assert [o.value for o in again] == [o.value for o in outcomes]
 
         by_role = {(c.role, c.model): c for c in LlmCallRepo(store).costs("run1")}
         assert set(by_role) == {("judge", "openai/gpt-4o-mini"), ("annotator", "openai/gpt-4o-mini")}
-        assert all(c.calls == half and c.failed == 0 and c.cost > 0 and c.tokens_in > 0 for c in by_role.values())
+        assert all(
+            c.calls == half and c.failed == 0 and c.cost > 0 and c.tokens_in > 0 for c in by_role.values()
+        )
         assert sum(c.attempts for c in by_role.values()) == requests
         assert LlmCallRepo(store).costs("run2") == []
 
@@ -251,7 +270,9 @@ def test_screenshots_are_sent_downscaled_with_the_action_box_and_cached_by_hash(
         return buf.getvalue()
 
     before, after = png((255, 255, 255)), png((0, 0, 0))
-    inputs = AnnotationInput("Settings", after, action_type="click", before_png=before, action_bounds=Bounds(0, 0, 540, 1200))
+    inputs = AnnotationInput(
+        "Settings", after, action_type="click", before_png=before, action_bounds=Bounds(0, 0, 540, 1200)
+    )
     with FakeOpenAIServer(elements_reply) as server, Store(data_dir) as store:
         models = fake_models(server.base_url, roles=("annotator",), max_image_side=480)
         client = ModelClient(models, store=store, retry=FAST_RETRY)
@@ -263,6 +284,8 @@ def test_screenshots_are_sent_downscaled_with_the_action_box_and_cached_by_hash(
         assert sent[0].getpixel((1, 100))[0] > 200 and sent[0].getpixel((1, 100))[1] < 80  # red edge survived
         assert sent[1].getpixel((1, 100)) == (0, 0, 0)
         assert client.run(FUNCTIONALITY_EXTRACTION, inputs) == elements and len(server.requests) == 1
-        moved = AnnotationInput("Settings", after, action_type="click", before_png=before, action_bounds=Bounds(0, 0, 10, 10))
+        moved = AnnotationInput(
+            "Settings", after, action_type="click", before_png=before, action_bounds=Bounds(0, 0, 10, 10)
+        )
         client.run(FUNCTIONALITY_EXTRACTION, moved)
         assert len(server.requests) == 2  # another action box is another request

@@ -34,7 +34,9 @@ def test_data_url_round_trips():
 
 
 def test_action_box_is_red_on_the_outline_only():
-    boxed = Image.open(io.BytesIO(draw_action_box(_png(1080, 2400), Bounds(100, 200, 500, 400)))).convert("RGB")
+    boxed = Image.open(io.BytesIO(draw_action_box(_png(1080, 2400), Bounds(100, 200, 500, 400)))).convert(
+        "RGB"
+    )
     assert boxed.getpixel((100, 300)) == (255, 0, 0)  # left edge
     assert boxed.getpixel((300, 200)) == (255, 0, 0)  # top edge
     assert boxed.getpixel((300, 300)) == (255, 255, 255)  # inside untouched

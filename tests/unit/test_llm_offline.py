@@ -114,42 +114,75 @@ def test_text_input_fits_the_field(hints, pattern):
 def test_text_input_is_deterministic_per_seed_and_varies_across_seeds():
     base = TextInputRequest(app_name="Contacts", resource_id="com.x:id/name")
     assert choose_text(base) == choose_text(base)
-    values = {choose_text(TextInputRequest(app_name="Contacts", resource_id="com.x:id/name", seed=s)) for s in range(20)}
+    values = {
+        choose_text(TextInputRequest(app_name="Contacts", resource_id="com.x:id/name", seed=s))
+        for s in range(20)
+    }
     assert len(values) > 5
 
 
 def test_heuristic_scores_separate_good_from_bad_tasks():
-    good = score_task(ScoringInput("Clock", "Set an alarm for 7:30 AM labelled 'Gym' that repeats on Monday and Friday"))
+    good = score_task(
+        ScoringInput("Clock", "Set an alarm for 7:30 AM labelled 'Gym' that repeats on Monday and Friday")
+    )
     vague = score_task(ScoringInput("Clock", "Manage my alarms if necessary"))
-    online = score_task(ScoringInput("Settings", "Log in to my Google account and download the latest update"))
+    online = score_task(
+        ScoringInput("Settings", "Log in to my Google account and download the latest update")
+    )
     assert good.clarity >= 4 and good.reasonableness >= 4 and good.complexity >= 3
     assert vague.clarity < 4
     assert online.reasonableness < 4
-    assert all(1 <= v <= 5 for s in (good, vague, online) for v in (s.complexity, s.clarity, s.reasonableness))
+    assert all(
+        1 <= v <= 5 for s in (good, vague, online) for v in (s.complexity, s.clarity, s.reasonableness)
+    )
 
 
 def test_heuristic_success_judge_uses_the_ending_and_the_final_screen():
     task = "Add a contact named 'Alice Baker' with phone '+1 555-0134'"
-    ok = judge_success(JudgeInput(task, ("click", "type"), final_hierarchy_xml=CONTACTS_XML, ended_with="terminate(success)"))
-    missing = judge_success(JudgeInput("Add a contact named 'Zed Quinn'", ("click",), final_hierarchy_xml=CONTACTS_XML, ended_with="terminate(success)"))
+    ok = judge_success(
+        JudgeInput(task, ("click", "type"), final_hierarchy_xml=CONTACTS_XML, ended_with="terminate(success)")
+    )
+    missing = judge_success(
+        JudgeInput(
+            "Add a contact named 'Zed Quinn'",
+            ("click",),
+            final_hierarchy_xml=CONTACTS_XML,
+            ended_with="terminate(success)",
+        )
+    )
     gave_up = judge_success(JudgeInput(task, ("click",), ended_with="terminate(failure)"))
     looped = judge_success(JudgeInput(task, ("back", "back", "back"), ended_with="terminate(success)"))
-    no_number = judge_success(JudgeInput("How many alarms are set?", ("click",), answer="some", ended_with="answer"))
-    assert ok.success and not missing.success and not gave_up.success and not looped.success and not no_number.success
+    no_number = judge_success(
+        JudgeInput("How many alarms are set?", ("click",), answer="some", ended_with="answer")
+    )
+    assert (
+        ok.success
+        and not missing.success
+        and not gave_up.success
+        and not looped.success
+        and not no_number.success
+    )
     assert "Zed Quinn" in missing.reason
 
 
 def test_offline_roles_run_through_the_client_and_are_recorded_at_zero_cost(data_dir):
     with Store(data_dir) as store:
         client = ModelClient(ModelsConfig(), store=store, run_id="r1")
-        elements = client.run(FUNCTIONALITY_EXTRACTION, AnnotationInput("Contacts", b"png", CONTACTS_XML, "Contacts"))
+        elements = client.run(
+            FUNCTIONALITY_EXTRACTION, AnnotationInput("Contacts", b"png", CONTACTS_XML, "Contacts")
+        )
         text = client.run(TEXT_INPUT, TextInputRequest("Contacts", resource_id="com.x:id/email", seed=4))
-        scores = client.map(TASK_SCORING, [ScoringInput("Clock", "Set an alarm for 7 AM"), ScoringInput("Clock", "x")])
+        scores = client.map(
+            TASK_SCORING, [ScoringInput("Clock", "Set an alarm for 7 AM"), ScoringInput("Clock", "x")]
+        )
         verdict = client.run(SUCCESS_JUDGE, JudgeInput("t", ("click",), ended_with="terminate(success)"))
         assert elements and "@" in text.text and all(o.ok for o in scores) and verdict.success
         rows = LlmCallRepo(store).costs("r1")
         models = {(r.role, r.model) for r in rows}
-        assert ("annotator", "offline:tree-annotator") in models and ("judge", "offline:heuristic-judge") in models
+        assert ("annotator", "offline:tree-annotator") in models and (
+            "judge",
+            "offline:heuristic-judge",
+        ) in models
         assert all(r.cost == 0.0 and r.tokens_in == 0 and r.unpriced_calls == 0 for r in rows)
         with pytest.raises(HierarchyParseError):
             client.run(FUNCTIONALITY_EXTRACTION, AnnotationInput("Contacts", b"png", "", "Contacts"))
@@ -158,7 +191,7 @@ def test_offline_roles_run_through_the_client_and_are_recorded_at_zero_cost(data
 
 def test_a_prompt_without_an_offline_implementation_says_so():
     client = ModelClient(ModelsConfig())
-    with pytest.raises(ConfigError, match="monitor.*no offline implementation"):
+    with pytest.raises(ConfigError, match=r"monitor.*no offline implementation"):
         client.run(MONITOR, MonitorInput("do it", (), b"png"))
 
 

@@ -36,7 +36,9 @@ def test_prompt_ids_are_unique_and_versioned():
 
 def test_functionality_extraction_is_the_papers_prompt_with_the_boxed_before_screen_first():
     msgs = FUNCTIONALITY_EXTRACTION.format_input(
-        AnnotationInput("Clock", AFTER, action_type="click", before_png=BEFORE, action_bounds=Bounds(1, 2, 3, 4))
+        AnnotationInput(
+            "Clock", AFTER, action_type="click", before_png=BEFORE, action_bounds=Bounds(1, 2, 3, 4)
+        )
     )
     sys_text = msgs[0].text
     for sentence in (
@@ -47,7 +49,11 @@ def test_functionality_extraction_is_the_papers_prompt_with_the_boxed_before_scr
     ):
         assert sentence in sys_text
     images = msgs[1].images
-    assert [i.png for i in images] == [BEFORE, AFTER] and images[0].mark == Bounds(1, 2, 3, 4) and images[1].mark is None
+    assert (
+        [i.png for i in images] == [BEFORE, AFTER]
+        and images[0].mark == Bounds(1, 2, 3, 4)
+        and images[1].mark is None
+    )
     assert "App: Clock\nAction: click" in msgs[1].text
     launch = FUNCTIONALITY_EXTRACTION.format_input(AnnotationInput("Clock", AFTER))
     assert [i.png for i in launch[1].images] == [AFTER]
@@ -103,12 +109,42 @@ def test_task_synthesis_is_the_papers_prompt_with_memory_sections():
 @pytest.mark.parametrize(
     "prompt, inputs, reply, check",
     [
-        (TASK_SCORING, ScoringInput("Clock", "Set an alarm"), '{"complexity": 2, "clarity": "4", "reasonableness": 5}', lambda o: o.total == 11),
-        (MONITOR, MonitorInput("t", ("click",), AFTER, BEFORE), '{"deviated": "yes", "reason": "wrong app", "summary": "s"}', lambda o: o.deviated),
-        (SUCCESS_JUDGE, JudgeInput("t", (), AFTER, ended_with="answer", answer="3"), '{"success": false, "reason": "no"}', lambda o: not o.success),
-        (REASONING_REWRITE, RewriteInput("t", (), AFTER, Action.click(1, 2)), '{"thought": "The  Add button\\ncreates it."}', lambda o: o.thought == "The Add button creates it."),
-        (TEXT_INPUT, TextInputRequest("Contacts", "id/name"), '```json\n{"text": "Alice Baker"}\n```', lambda o: o.text == "Alice Baker"),
-        (EXPERT_INTERVENTION, InterventionInput("t", (), AFTER, "opened wrong app"), '{"thought": "go back", "action": {"action": "system_button", "button": "Back"}}', lambda o: o == ExpertStep("go back", Action.system_button("Back"))),
+        (
+            TASK_SCORING,
+            ScoringInput("Clock", "Set an alarm"),
+            '{"complexity": 2, "clarity": "4", "reasonableness": 5}',
+            lambda o: o.total == 11,
+        ),
+        (
+            MONITOR,
+            MonitorInput("t", ("click",), AFTER, BEFORE),
+            '{"deviated": "yes", "reason": "wrong app", "summary": "s"}',
+            lambda o: o.deviated,
+        ),
+        (
+            SUCCESS_JUDGE,
+            JudgeInput("t", (), AFTER, ended_with="answer", answer="3"),
+            '{"success": false, "reason": "no"}',
+            lambda o: not o.success,
+        ),
+        (
+            REASONING_REWRITE,
+            RewriteInput("t", (), AFTER, Action.click(1, 2)),
+            '{"thought": "The  Add button\\ncreates it."}',
+            lambda o: o.thought == "The Add button creates it.",
+        ),
+        (
+            TEXT_INPUT,
+            TextInputRequest("Contacts", "id/name"),
+            '```json\n{"text": "Alice Baker"}\n```',
+            lambda o: o.text == "Alice Baker",
+        ),
+        (
+            EXPERT_INTERVENTION,
+            InterventionInput("t", (), AFTER, "opened wrong app"),
+            '{"thought": "go back", "action": {"action": "system_button", "button": "Back"}}',
+            lambda o: o == ExpertStep("go back", Action.system_button("Back")),
+        ),
     ],
 )
 def test_each_prompt_parses_into_its_record(prompt, inputs, reply, check):
@@ -130,7 +166,9 @@ def test_expert_context_carries_the_monitor_analysis_and_rejects_invalid_actions
     with pytest.raises(OutputInvalid, match="action"):
         EXPERT_INTERVENTION.parse('{"thought": "x", "action": {"action": "fly"}}', inputs)
     with pytest.raises(OutputInvalid, match="outside"):
-        EXPERT_INTERVENTION.parse('{"thought": "x", "action": {"action": "click", "coordinate": [5000, 1]}}', inputs)
+        EXPERT_INTERVENTION.parse(
+            '{"thought": "x", "action": {"action": "click", "coordinate": [5000, 1]}}', inputs
+        )
 
 
 def test_image_parts_hash_their_bytes():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import secrets
 import traceback
@@ -32,12 +33,17 @@ def _echo(status: int, request) -> Reply:
     return Reply(
         status=status,
         headers={"Retry-After": "0", "x-echo": auth},
-        body='{"error": {"message": "Incorrect API key provided: %s"}}' % auth,
+        body=json.dumps({"error": {"message": f"Incorrect API key provided: {auth}"}}),
     )
 
 
 def _config_file(tmp_path: Path, base_url: str, data_dir: Path) -> Path:
-    role = {"model": "openai/gpt-4o-mini", "api_base": base_url, "api_key_env": "PLANTED_KEY_VAR", "max_retries": 1}
+    role = {
+        "model": "openai/gpt-4o-mini",
+        "api_base": base_url,
+        "api_key_env": "PLANTED_KEY_VAR",
+        "max_retries": 1,
+    }
     path = tmp_path / "openmobile.yaml"
     path.write_text(yaml.safe_dump({"data_dir": str(data_dir), "models": {"judge": role, "annotator": role}}))
     return path
@@ -55,14 +61,22 @@ def test_planted_key_appears_nowhere(tmp_path, data_dir, caplog, capfd):
         with Store(settings.data_dir) as store:
             client = ModelClient(settings.models, store=store, api_keys=keys, run_id="r1", retry=FAST_RETRY)
             assert client.run(TASK_SCORING, ScoringInput("Clock", "Set an alarm for 6 AM daily")).clarity == 4
-            for status, error in ((401, ModelClientError), (400, ModelClientError), (429, ModelRateLimitError)):
+            for status, error in (
+                (401, ModelClientError),
+                (400, ModelClientError),
+                (429, ModelRateLimitError),
+            ):
                 server.responder = lambda request, status=status: _echo(status, request)
                 with pytest.raises(error) as info:
                     client.run(TASK_SCORING, ScoringInput("Clock", f"Task that fails with {status}"))
                 errors.append(info.value)
             server.responder = lambda request: "not json, sorry"
             with pytest.raises(ModelOutputError) as info:
-                client.run(TASK_SCORING, ScoringInput("Clock", "A task whose replies never validate"), role="annotator")
+                client.run(
+                    TASK_SCORING,
+                    ScoringInput("Clock", "A task whose replies never validate"),
+                    role="annotator",
+                )
             errors.append(info.value)
             rows = LlmCallRepo(store).calls()
             assert any("***" in (r.error or "") for r in rows)  # the echo happened and was masked

@@ -30,7 +30,10 @@ def _png(w: int = 40, h: int = 80, color: tuple[int, int, int] = (0, 120, 255)) 
         ('Here you go:\n```\n{"a": [1, 2]}\n```\nHope it helps', {"a": [1, 2]}),
         ('Sure. The answer is {"a": "x [y] {z}"} — done.', {"a": "x [y] {z}"}),
         ("{'a': 1, 'b': [1, 2,],}", {"a": 1, "b": [1, 2]}),  # repaired: quotes, trailing commas
-        ('See [note] first. [{"type": "data", "label": "x", "description": "y"}]', [{"type": "data", "label": "x", "description": "y"}]),
+        (
+            'See [note] first. [{"type": "data", "label": "x", "description": "y"}]',
+            [{"type": "data", "label": "x", "description": "y"}],
+        ),
         ("[]", []),
     ],
 )
@@ -84,11 +87,20 @@ def test_backoff_grows_is_capped_and_honours_retry_after():
 def test_request_hash_uses_image_hash_and_output_params():
     a, b = _png(color=(1, 2, 3)), _png(color=(3, 2, 1))
     msgs = [system("s"), user(ImagePart(a), "hello")]
-    base = dict(model="m", api_base=None, params={"temperature": 0.0}, prompt_id="p", prompt_version="1", max_image_side=64)
+    base = dict(
+        model="m",
+        api_base=None,
+        params={"temperature": 0.0},
+        prompt_id="p",
+        prompt_version="1",
+        max_image_side=64,
+    )
     h = request_hash(messages=msgs, **base)
     assert h == request_hash(messages=[system("s"), user(ImagePart(a), "hello")], **base)
     assert h != request_hash(messages=[system("s"), user(ImagePart(b), "hello")], **base)
-    assert h != request_hash(messages=[system("s"), user(ImagePart(a, mark=Bounds(0, 0, 5, 5)), "hello")], **base)
+    assert h != request_hash(
+        messages=[system("s"), user(ImagePart(a, mark=Bounds(0, 0, 5, 5)), "hello")], **base
+    )
     assert h != request_hash(messages=msgs, **{**base, "prompt_version": "2"})
     assert h != request_hash(messages=msgs, **{**base, "params": {"temperature": 0.7}})
     assert h != request_hash(messages=msgs, **{**base, "api_base": "http://other/v1"})

@@ -427,7 +427,7 @@ class SettingsApp(App):
             c.ui.app_bar("Wi-Fi hotspot", back=c.back())
             c.ui.switch_row("Use Wi-Fi hotspot", s.hotspot, toggle, func=c.f("toggle"))
             c.ui.row("Hotspot name", s.hotspot_name, on_click=c.go("hotspot_name"), func=c.f("name"))
-            c.ui.row("Hotspot password", "•" * len(s.hotspot_password), func=c.f("password"))
+            c.ui.row("Hotspot password", "*" * len(s.hotspot_password), func=c.f("password"))
 
         @self.screen(
             "hotspot_name",

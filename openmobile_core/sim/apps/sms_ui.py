@@ -196,7 +196,7 @@ def compose(c: Ctx, on_send: Callable[[], None], field_func: str, send_func: str
             View(
                 "text",
                 "android.widget.TextView",
-                (x2 - 330, y1 - 46, x2 - 150, y1 - 4),
+                (x2 - 330, y1 - 40, x2 - 150, y1),
                 text=f"{n}/{160 * max(1, -(-n // 160))}",
                 rid=ui.rid("thread_character_counter"),
                 style={"size": T.TINY, "color": T.TEXT2, "align": "right"},

@@ -20,8 +20,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from openmobile_core.sim.apps import all_apps  # noqa: E402
-from openmobile_core.sim.phone import Phone  # noqa: E402
+from openmobile_core.sim.apps import all_apps
+from openmobile_core.sim.phone import Phone
 
 
 @dataclass

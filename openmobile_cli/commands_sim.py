@@ -97,6 +97,9 @@ def register(app: typer.Typer) -> None:
     def gallery(
         ctx: typer.Context,
         out: Annotated[Path, typer.Option("--out", help="directory for the PNGs and index pages")],
+        only: Annotated[
+            list[str] | None, typer.Option("--app", help="only this app (package or key); repeatable")
+        ] = None,
         strict: Annotated[
             bool, typer.Option("--strict", help="exit 1 when a template could not be rendered")
         ] = False,
@@ -105,8 +108,9 @@ def register(app: typer.Typer) -> None:
         from openmobile_core.sim.gallery import render_gallery
 
         seed = ctx_of(ctx).settings().seed
+        packages = [_resolve(name) for name in only] if only else None
         with console.status("rendering every screen template…"):
-            result = render_gallery(out, seed)
+            result = render_gallery(out, seed, apps=packages)
         if result.failures:
             table = Table(title="could not render", title_style="red")
             table.add_column("template", no_wrap=True)

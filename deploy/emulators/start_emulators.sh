@@ -38,10 +38,12 @@ while IFS= read -r cmd; do
   i=$((i + 1))
 done < <(plan --emit start)
 
+TIMEOUT=""
+command -v timeout >/dev/null 2>&1 && TIMEOUT="timeout 30"  # coreutils; absent on stock macOS
 deadline=$((SECONDS + BOOT_TIMEOUT))
 while IFS= read -r probe; do
   echo "+ waiting: $probe" >&2
-  until [ "$(eval "timeout 30 $probe" 2>/dev/null | tr -d '\r[:space:]')" = "1" ]; do
+  until [ "$(eval "$TIMEOUT $probe" 2>/dev/null | tr -d '\r[:space:]')" = "1" ]; do
     if [ "$SECONDS" -ge "$deadline" ]; then
       echo "error: not booted after ${BOOT_TIMEOUT}s: $probe (logs in $LOG_DIR)" >&2
       exit 1

@@ -18,8 +18,8 @@ Result = tuple[bytes, int]
 Handler = Callable[[SimAndroid, list[str], bytes], Result]
 
 
-def _ok(text: str = "") -> Result:
-    return text.encode(), 0
+def _ok(text: str = "", code: int = 0) -> Result:
+    return text.encode(), code
 
 
 def fail(text: str, code: int = 1) -> Result:
@@ -161,7 +161,7 @@ def _ps(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
 
 def _pidof(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
     pids = [str(dev.pid_of(a)) for a in args if a in dev.running_packages()]
-    return (_ok(" ".join(pids) + "\n")[0], 0) if pids else (b"", 1)
+    return _ok(" ".join(pids) + "\n") if pids else (b"", 1)
 
 
 def _getprop(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
@@ -188,7 +188,7 @@ def _md5sum(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
             status = 1
         else:
             out.append(f"{entry.md5}  {path}")
-    return _ok("\n".join(out) + "\n")[0], status
+    return _ok("\n".join(out) + "\n", status)
 
 
 def _toybox(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
@@ -207,7 +207,7 @@ def _input(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
     if sub == "tap" and len(nums) >= 2:
         dev.phone.tap(nums[0], nums[1])
     elif sub in ("swipe", "draganddrop") and len(nums) >= 4:
-        if abs(nums[0] - nums[2]) < 10 and abs(nums[1] - nums[3]) < 10 and len(nums) > 4 and nums[4] >= 500:
+        if abs(nums[0] - nums[2]) < 10 and abs(nums[1] - nums[3]) < 10 and len(nums) > 4 and nums[4] >= 400:
             dev.phone.long_press(nums[0], nums[1])
         else:
             dev.phone.swipe(*nums[:4])
@@ -238,7 +238,7 @@ def _rm(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
         if not dev.remove(path) and not force:
             out.append(f"rm: {path}: No such file or directory")
             status = 1
-    return _ok("".join(o + "\n" for o in out))[0], status
+    return _ok("".join(o + "\n" for o in out), status)
 
 
 def _mkdir(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
@@ -286,7 +286,7 @@ def _ls(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
 def _grep(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
     pattern = next((a for a in args if not a.startswith("-")), "")
     lines = [ln for ln in stdin.decode(errors="replace").splitlines() if pattern in ln]
-    return _ok("".join(ln + "\n" for ln in lines))[0], 0 if lines else 1
+    return _ok("".join(ln + "\n" for ln in lines), 0 if lines else 1)
 
 
 def _true(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:

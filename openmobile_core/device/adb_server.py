@@ -243,8 +243,9 @@ class FakeAdbServer:
             conn.okay(conn.block(f"{ADB_VERSION:04x}"))
         elif name in ("devices", "devices-l", "track-devices"):
             conn.okay(conn.block(self._device_list(long=name == "devices-l")))
-            if name == "track-devices":
-                self._stopped.wait()
+            if name == "track-devices":  # the list never changes: hold the stream until it closes
+                while conn.read_exact(1) is not None:
+                    pass
         elif name == "kill":
             conn.okay()
             threading.Thread(target=self.stop, daemon=True).start()

@@ -16,7 +16,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from openmobile_core.config import DevicesConfig
 from openmobile_core.device.base import Device
@@ -134,6 +134,7 @@ class _Slot:
     quarantined: bool = False
     last_error: str = ""
     suspect: bool = False  # failed last time: health-check before the next lease
+    making: threading.Lock = field(default_factory=threading.Lock)  # one creation per slot
 
 
 class DevicePool:
@@ -212,12 +213,10 @@ class DevicePool:
         raise KeyError(f"no device {serial!r} in pool {self.spec.text!r}")
 
     def _materialise(self, slot: _Slot) -> Device:
-        if slot.device is None:
-            device = self._factory(slot.serial, slot.index)
-            with self._cond:
-                if slot.device is None:
-                    slot.device = device
-        return slot.device
+        with slot.making:
+            if slot.device is None:
+                slot.device = self._factory(slot.serial, slot.index)
+            return slot.device
 
     # leases ------------------------------------------------------------------------------------------
     def acquire(self, timeout: float | None = None) -> Device:

@@ -226,7 +226,6 @@ class SimAndroid:
         src, dst = self.norm(src), self.norm(dst)
         package = self.app_data_package(src)
         if package is not None:
-            self.phone.stop(package)
             self.app_copies[dst] = (package, pickle.dumps(self.phone.app_state(package)))
             self._mkdirs(dst.rsplit("/", 1)[0] or "/")
             return True
@@ -236,9 +235,8 @@ class SimAndroid:
             if target is None:
                 self.app_copies[dst] = (saved_package, state)
                 return True
-            self.phone.stop(target)
             self.phone.s.apps[target] = pickle.loads(state)
-            self.phone.stop(target)  # closed app, fresh frame
+            self.phone.stop(target)  # restored data: a closed app (resets force-stop it anyway)
             self._mkdirs(dst)
             return True
         if src in self.files:

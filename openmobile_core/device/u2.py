@@ -15,7 +15,6 @@ What it takes care of beyond calling the client:
 from __future__ import annotations
 
 import logging
-import math
 import queue
 import re
 import socket
@@ -44,20 +43,53 @@ _FOCUS_RE = re.compile(r"mCurrentFocus=Window\{.*\s+(?P<package>[^\s/]+)/(?P<act
 
 
 # adbutils without the surprises ----------------------------------------------------------------------
+class _Socket(socket.socket):
+    """A socket whose timeout never exceeds ``ceiling`` (adbutils sets 600 s on shell reads)."""
+
+    ceiling: float | None = None
+
+    def settimeout(self, value: float | None) -> None:
+        if self.ceiling is not None:
+            value = self.ceiling if value is None else min(value, self.ceiling)
+        super().settimeout(value)
+
+
 class _Connection(adbutils.AdbConnection):
-    """An adb server connection that never spawns ``adb start-server`` and closes without sleeping."""
+    """An adb server connection with bounded timeouts that never spawns ``adb start-server``."""
+
+    def __init__(self, host: str, port: int, ceiling: float) -> None:
+        self._address, self._ceiling = (host, port), ceiling
+        super().__init__(host, port)
 
     def _safe_connect(self) -> socket.socket:
-        sock = self._create_socket()
+        # adbutils runs `adb start-server` when it cannot connect; a dead server is a lost device.
+        sock = _Socket(socket.AF_INET, socket.SOCK_STREAM)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_KEEPALIVE, 1)
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        try:
+            sock.settimeout(min(3.0, self._ceiling))
+            sock.connect(self._address)
+        except TimeoutError:
+            sock.close()
+            raise AdbTimeout("connect to adb server timeout") from None
+        except OSError as exc:
+            sock.close()
+            raise AdbConnectionError(f"connect to adb server failed: {exc}") from None
+        sock.ceiling = self._ceiling
+        sock.settimeout(self._ceiling)
         return sock
 
     def send_command(self, cmd: str) -> None:
         if cmd.startswith("shell") and UIA_MAIN in cmd:
-            self.conn.settimeout(None)  # the uiautomator server's shell stays open for the session
+            # The uiautomator server's shell stays open for the session: no read timeout on it.
+            sock = self.conn
+            if isinstance(sock, _Socket):
+                sock.ceiling = None
+            sock.settimeout(None)
         super().send_command(cmd)
 
     def close(self) -> None:
+        # adbutils sleeps 10 ms after every shutdown; a closed socket needs no wait.
         if self.closed:
             return
         try:
@@ -69,7 +101,7 @@ class _Connection(adbutils.AdbConnection):
 
 
 class _Client(adbutils.AdbClient):
-    """An adb client on an explicit host/port whose sockets all time out after ``call_timeout``."""
+    """An adb client on an explicit host/port whose sockets all time out within ``call_timeout``."""
 
     def __init__(self, host: str, port: int, call_timeout: float) -> None:
         super().__init__(host=host, port=port)
@@ -77,11 +109,9 @@ class _Client(adbutils.AdbClient):
         self._version: int | None = None
 
     def make_connection(self, timeout: float | None = None) -> adbutils.AdbConnection:
-        try:
-            conn = _Connection(self.host, self.port)
-        except TimeoutError:
-            raise AdbTimeout("connect to adb server timeout") from None
-        conn.conn.settimeout(min(timeout or math.inf, self.call_timeout))
+        conn = _Connection(self.host, self.port, self.call_timeout)
+        if timeout:
+            conn.conn.settimeout(timeout)  # clamped to call_timeout by the socket
         return conn
 
     def server_version(self) -> int:
@@ -137,12 +167,14 @@ def _translate(exc: BaseException, serial: str, op: str) -> DeviceError:
     )
     if any(isinstance(e, lost_types) for e in chain):
         return DeviceDisconnectedError(f"{where}: device lost: {exc}")
-    text = " ".join(str(e) for e in chain).lower()
-    if any(isinstance(e, AdbError) for e in chain) or isinstance(exc, OSError):
-        if any(word in text for word in _LOST_WORDS) or isinstance(exc, OSError):
+    if any(isinstance(e, OSError) for e in chain):
+        return DeviceDisconnectedError(f"{where}: device lost: {exc}")
+    if any(isinstance(e, AdbError) for e in chain):
+        text = " ".join(str(e) for e in chain).lower()
+        if any(word in text for word in _LOST_WORDS):
             return DeviceDisconnectedError(f"{where}: device lost: {exc}")
         return DeviceError(f"{where}: adb error: {exc}", transient=True)
-    return DeviceError(f"{where} failed: {type(exc).__name__}: {exc}")
+    return DeviceError(f"{where} failed: {type(exc).__name__}: {exc}")  # RPC errors: not transient
 
 
 class _Guard:
@@ -261,17 +293,24 @@ class U2Device:
         return self._call("hierarchy", self._d.dump_hierarchy)
 
     def tap(self, x: int, y: int) -> None:
-        self._call("tap", lambda: self._d.jsonrpc.click(_px(x), _px(y)))
+        self._call("tap", lambda: self._d.jsonrpc.click(_px(x), _px(y), http_timeout=self.timeout))
 
     def long_press(self, x: int, y: int, seconds: float = 1.0) -> None:
-        ms = max(1, int(seconds * 1000))
-        self._call("long_press", lambda: self._d.jsonrpc.click(_px(x), _px(y), ms), self.timeout + seconds)
+        seconds = max(seconds, 0.6)  # shorter is a tap for Android (long-press timeout 400-500 ms)
+        ms = int(seconds * 1000)
+        self._call(
+            "long_press",
+            lambda: self._d.jsonrpc.click(_px(x), _px(y), ms, http_timeout=self.timeout + seconds),
+            self.timeout + seconds,
+        )
 
     def swipe(self, x1: int, y1: int, x2: int, y2: int, seconds: float = 0.3) -> None:
         steps = max(2, int(seconds * 200))  # uiautomator: one step ≈ 5 ms
         self._call(
             "swipe",
-            lambda: self._d.jsonrpc.swipe(_px(x1), _px(y1), _px(x2), _px(y2), steps),
+            lambda: self._d.jsonrpc.swipe(
+                _px(x1), _px(y1), _px(x2), _px(y2), steps, http_timeout=self.timeout + seconds
+            ),
             self.timeout + seconds,
         )
 

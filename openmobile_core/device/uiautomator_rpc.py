@@ -25,6 +25,7 @@ NOT_FOUND = "androidx.test.uiautomator.UiObjectNotFoundException"
 KEYCODES = {3: "home", 4: "back", 66: "enter", 82: "menu"}
 KEYS = {"home": "home", "back": "back", "enter": "enter", "menu": "menu"}
 MAX_BODY = 8 << 20
+LONG_PRESS_MS = 400  # ViewConfiguration's default long-press timeout: a longer press is a long click
 
 
 class Stream(Protocol):
@@ -162,7 +163,7 @@ def _click(dev: SimAndroid, *args: Any) -> bool:
             dev.phone.tap(*element.bounds.center)
         return True
     x, y = _px(args[0]), _px(args[1])
-    long = len(args) > 2 and args[2] is not None and float(args[2]) >= 500
+    long = len(args) > 2 and args[2] is not None and float(args[2]) >= LONG_PRESS_MS
     with dev.lock:
         (dev.phone.long_press if long else dev.phone.tap)(x, y)
     return True

@@ -100,8 +100,12 @@ class Frontier:
             key = f"{kind}@{screen}"
             if key not in memory.blacklist:
                 options.append((key, Move(kind), None))
-        least = min(memory.tried[key] for key, _, _ in options)
-        pool = [o for o in options if memory.tried[o[0]] == least]
+        # Elements before scroll/back at equal try counts: leaving a screen early wastes the budget.
+        def rank(option: tuple[str, Move | None, UIElement | None]) -> tuple[int, bool]:
+            return (memory.tried[option[0]], option[2] is None)
+
+        least = min(rank(o) for o in options)
+        pool = [o for o in options if rank(o) == least]
         key, move, element = rng.choice(pool)
         if element is not None:
             return _element_move(element, self.cfg, rng)

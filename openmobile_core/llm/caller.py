@@ -1,8 +1,9 @@
 """One logical model call: cache lookup, bounded concurrency, retries with backoff, re-asks, the ledger row.
 
 Concurrency design (one, used everywhere): callers are threads — stage code, Prefect task threads,
-or ``ModelClient.map``'s pool — and each (model, api_base) has a ``BoundedSemaphore`` sized by
-``max_concurrency`` that is held only while an HTTP request is in flight, never while backing off.
+or ``ModelClient.map``'s pool — and each (model, api_base) has one process-wide
+``BoundedSemaphore`` sized by ``max_concurrency``, held only while an HTTP request is in flight,
+never while backing off.
 """
 
 from __future__ import annotations
@@ -110,8 +111,26 @@ class _Tally:
         self.tokens_out += reply.tokens_out
 
 
+_endpoint_semaphores: dict[tuple[str, str | None], threading.BoundedSemaphore] = {}
+_endpoint_lock = threading.Lock()
+
+
+def endpoint_semaphore(key: tuple[str, str | None], limit: int) -> threading.BoundedSemaphore:
+    """The process-wide in-flight bound of one (model, api_base).
+
+    Process-wide, not per client, because each Prefect task may build its own client: the
+    provider's rate limit is per endpoint, whoever calls. The first client to name an endpoint
+    sets its size.
+    """
+    with _endpoint_lock:
+        semaphore = _endpoint_semaphores.get(key)
+        if semaphore is None:
+            semaphore = _endpoint_semaphores[key] = threading.BoundedSemaphore(limit)
+        return semaphore
+
+
 class ModelCaller:
-    """Shared by every ``ModelClient`` view of one process: semaphores, in-flight table, counters."""
+    """Shared by a ``ModelClient`` and its ``bind`` views: in-flight table, counters, the ledger."""
 
     def __init__(
         self,
@@ -132,7 +151,6 @@ class ModelCaller:
         self.transport = transport or LiteLLMTransport(self.redact)
         self.counters = _Counters()
         self._jitter = Jitter(seed)
-        self._semaphores: dict[tuple[str, str | None], threading.BoundedSemaphore] = {}
         limits: dict[tuple[str, str | None], int] = {}
         for role in ROLES:
             cfg = models.role(role)
@@ -140,8 +158,7 @@ class ModelCaller:
                 key = (cfg.model, cfg.api_base)
                 # Roles sharing an endpoint share its budget; the strictest setting wins.
                 limits[key] = min(limits.get(key, cfg.max_concurrency), cfg.max_concurrency)
-        for key, limit in limits.items():
-            self._semaphores[key] = threading.BoundedSemaphore(limit)
+        self._semaphores = {key: endpoint_semaphore(key, limit) for key, limit in limits.items()}
         self._inflight: dict[str, list[Any]] = {}
         self._inflight_guard = threading.Lock()
 
@@ -159,10 +176,9 @@ class ModelCaller:
 
     def _semaphore(self, cfg: ModelConfig) -> threading.BoundedSemaphore:
         key = (cfg.model, cfg.api_base)
-        if key not in self._semaphores:  # a config passed per call that the constructor did not see
-            with self._inflight_guard:
-                self._semaphores.setdefault(key, threading.BoundedSemaphore(cfg.max_concurrency))
-        return self._semaphores[key]
+        found = self._semaphores.get(key)
+        # A config passed per call that the constructor did not see still gets the shared bound.
+        return found if found is not None else endpoint_semaphore(key, cfg.max_concurrency)
 
     @contextlib.contextmanager
     def _single_flight(self, key: str) -> Iterator[None]:
@@ -220,18 +236,18 @@ class ModelCaller:
                     else:
                         self.counters.add("cache_hits")
                         info = CallInfo(
-                            ctx.role,
-                            cfg.model,
-                            ctx.prompt_id,
-                            ctx.prompt_version,
-                            key,
-                            True,
-                            0,
-                            0,
-                            0.0,
-                            0.0,
-                            0,
-                            0,
+                            role=ctx.role,
+                            model=cfg.model,
+                            prompt_id=ctx.prompt_id,
+                            prompt_version=ctx.prompt_version,
+                            request_hash=key,
+                            cached=True,
+                            tokens_in=0,
+                            tokens_out=0,
+                            cost=0.0,
+                            latency_s=0.0,
+                            attempts=0,
+                            reasks=0,
                         )
                         return value, info
             return self._ask(ctx, cfg, endpoint, key, messages, parse)
@@ -279,9 +295,19 @@ class ModelCaller:
                 )
             )
             return CallInfo(
-                ctx.role, cfg.model, ctx.prompt_id, ctx.prompt_version, key, False,
-                tally.tokens_in, tally.tokens_out, cost, latency, tally.attempts, tally.reasks,
-            )  # fmt: skip
+                role=ctx.role,
+                model=cfg.model,
+                prompt_id=ctx.prompt_id,
+                prompt_version=ctx.prompt_version,
+                request_hash=key,
+                cached=False,
+                tokens_in=tally.tokens_in,
+                tokens_out=tally.tokens_out,
+                cost=cost,
+                latency_s=latency,
+                attempts=tally.attempts,
+                reasks=tally.reasks,
+            )
 
         for ask in range(asks):
             if ask:

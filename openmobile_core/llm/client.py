@@ -246,5 +246,18 @@ class ModelClient:
         latency = time.monotonic() - started
         response = json.dumps(_canonical(value), ensure_ascii=False, default=str)
         self._caller.record(LlmCallRecord(status="ok", response=response, latency_s=latency, **record))
-        info = CallInfo(ctx.role, impl.name, prompt.id, prompt.version, key, False, 0, 0, 0.0, latency, 0, 0)
+        info = CallInfo(
+            role=ctx.role,
+            model=impl.name,
+            prompt_id=prompt.id,
+            prompt_version=prompt.version,
+            request_hash=key,
+            cached=False,
+            tokens_in=0,
+            tokens_out=0,
+            cost=0.0,
+            latency_s=latency,
+            attempts=0,
+            reasks=0,
+        )
         return CallResult(value, info)

@@ -5,20 +5,23 @@ representative, in creation order, whose similarity ``1 − hamming / bits`` is 
 it becomes a new representative. Per app by default (screens of different apps never merge).
 
 ``greedy_reference`` is that rule written as two loops over Python ints. ``greedy_dedup`` gives
-exactly the same clusters, faster:
+exactly the same clusters (a property test checks it), faster:
 
-* hashes are packed into uint64 words and compared with XOR + popcount, a block of new screens
-  against all representatives at once;
-* the representatives that already exist when a block starts were all created before any screen of
-  the block, so a screen that matches one of them joins the earliest such match; only the screens
-  of the block that match none of them are resolved in order among themselves (a short loop over a
-  precomputed block × block distance matrix);
-* with many representatives, a multi-index hash (pigeonhole) finds candidates: the bits are cut
+* identical hashes of a group always end in the same cluster (each compares against a list of
+  representatives that only grows at its end), so only distinct (group, hash) rows are clustered;
+* hashes are packed into uint64 words and compared with XOR + popcount, a block of screens at once;
+* the representatives that exist when a block starts were all created before any screen of the
+  block, so a screen that matches one of them joins the earliest such match. The screens of the
+  block that match none are resolved among themselves on their pairwise matrix, in rounds: a screen
+  whose earlier neighbours are all non-representatives is a representative, one with an earlier
+  representative neighbour is not (the earliest undecided screen is always decided);
+* candidates among many representatives come from a multi-index hash (pigeonhole): the bits are cut
   into ``m ≥ t + 1`` disjoint chunks (``t`` = the largest hamming distance that still counts as a
   match), and two hashes within distance ``t`` differ in at most ``t`` chunks, so they agree
-  exactly on at least one. Candidates that share a chunk are verified with the full distance and
-  the earliest verified representative wins. When a block would produce more candidates than a
-  brute-force comparison costs, that block is compared brute force; the result is the same.
+  exactly on at least one. Keys carry the chunk number and the group, so one sorted array serves
+  every app. Candidates are verified with the full distance and the earliest verified
+  representative wins. A block whose candidates would cost more than a brute-force comparison is
+  compared brute force (with a group mask); the result is the same.
 """
 
 from __future__ import annotations
@@ -195,8 +198,9 @@ def assign_vectorised(
         return Assignment(empty, empty, empty)
     words = pack_words([s.phash for s in screens], nbits)
     if per_app:
-        codes: dict[str, int] = {}
-        groups = np.fromiter((codes.setdefault(s.app, len(codes)) for s in screens), dtype=np.int64, count=n)
+        apps = [s.app for s in screens]
+        code_of = {app: i for i, app in enumerate(dict.fromkeys(apps))}
+        groups = np.fromiter(map(code_of.__getitem__, apps), dtype=np.int64, count=n)
     else:
         groups = np.zeros(n, dtype=np.int64)
     # Identical hashes in a group always get the same representative (the same comparisons against
@@ -310,7 +314,8 @@ def _greedy_within(q: np.ndarray, qg: np.ndarray, t: int) -> tuple[np.ndarray, n
     The earliest undecided screen is always decided, so the rounds end (usually after two or three)."""
     p = q.shape[0]
     d = hamming_rows(q[:, None, :], q[None, :, :])
-    earlier = np.tril((d <= t) & (qg[:, None] == qg[None, :]), -1)
+    idx = np.arange(p)
+    earlier = (d <= t) & (qg[:, None] == qg[None, :]) & (idx[:, None] > idx[None, :])
     is_rep = ~earlier.any(axis=1)
     is_non = np.zeros(p, dtype=bool)
     undecided = ~is_rep
@@ -417,8 +422,15 @@ class _ChunkIndex:
         would cost more than comparing brute force (unless ``forced``)."""
         b, m = q_keys.shape
         flat = q_keys.ravel()
-        lo = np.searchsorted(self.sorted_keys, flat, side="left")
-        cnt = np.searchsorted(self.sorted_keys, flat, side="right") - lo
+        # Needles in order make the binary searches walk forward (much faster than random order).
+        needle_order = np.argsort(flat)
+        needles = flat[needle_order]
+        lo_sorted = np.searchsorted(self.sorted_keys, needles, side="left")
+        cnt_sorted = np.searchsorted(self.sorted_keys, needles, side="right") - lo_sorted
+        lo = np.empty_like(lo_sorted)
+        cnt = np.empty_like(cnt_sorted)
+        lo[needle_order] = lo_sorted
+        cnt[needle_order] = cnt_sorted
         total = int(cnt.sum())
         n_reps = int(self.rep_ids.size // m) if m else 0
         if not forced and total * 3 > b * n_reps:

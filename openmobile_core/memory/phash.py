@@ -102,15 +102,22 @@ def pack_bytes(hexes: Sequence[str], nbits: int) -> np.ndarray:
     """``(n, ceil(nbits / 8))`` uint8, big-endian: byte 0 holds the first (most significant) bits."""
     nbytes = (nbits + 7) // 8
     width = nbytes * 2
-    for h in hexes:
-        if not isinstance(h, str) or len(h) > width:
-            raise ValueError(f"hash {h!r} is not a hex string of at most {width} digits")
     try:
-        buf = bytes.fromhex("".join(h.rjust(width, "0") for h in hexes))
+        joined = "".join(hexes)
+    except TypeError:
+        joined = ""
+    if hexes and not (joined and min(map(len, hexes)) == width == max(map(len, hexes))):
+        # Not all full width (short strings are zero-padded; a long one is an error).
+        for h in hexes:
+            if not isinstance(h, str) or len(h) > width:
+                raise ValueError(f"hash {h!r} is not a hex string of at most {width} digits")
+        joined = "".join(h.rjust(width, "0") for h in hexes)
+    try:
+        buf = bytes.fromhex(joined)
     except ValueError:
         for h in hexes:
             hex_to_int(h, nbits)
-        raise
+        raise ValueError("hashes are not hex strings") from None
     out = np.frombuffer(buf, dtype=np.uint8).reshape(len(hexes), nbytes)
     rest = nbits % 8
     if rest and len(hexes):
@@ -136,15 +143,21 @@ def unpack_bits(hexes: Sequence[str], nbits: int) -> np.ndarray:
     return bits[:, bits.shape[1] - nbits :]
 
 
+_HAS_BITWISE_COUNT = hasattr(np, "bitwise_count")
 _BYTE_POPCOUNT = np.array([bin(i).count("1") for i in range(256)], dtype=np.uint8)
+
+
+def popcount_table(words: np.ndarray) -> np.ndarray:
+    """Set bits per element of a uint64 array through a 256-entry byte table (for NumPy < 2)."""
+    as_bytes = np.ascontiguousarray(words, dtype=np.uint64).view(np.uint8).reshape(*np.shape(words), 8)
+    return _BYTE_POPCOUNT[as_bytes].sum(axis=-1, dtype=np.uint8)
 
 
 def popcount(words: np.ndarray) -> np.ndarray:
     """Set bits per element of a uint64 array (NumPy 2's ``bitwise_count``, else a byte table)."""
-    if hasattr(np, "bitwise_count"):
+    if _HAS_BITWISE_COUNT:
         return np.bitwise_count(words)
-    as_bytes = np.ascontiguousarray(words).view(np.uint8).reshape(*words.shape, 8)
-    return _BYTE_POPCOUNT[as_bytes].sum(axis=-1, dtype=np.uint8)
+    return popcount_table(words)
 
 
 def hamming_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -62,19 +62,22 @@ class Gallery(list[Path]):
         self.failures: list[GalleryFailure] = []
 
 
-def render_gallery(out_dir: str | Path, seed: int = 0) -> Gallery:
+def render_gallery(out_dir: str | Path, seed: int = 0, *, apps: list[str] | None = None) -> Gallery:
     """Write ``<out_dir>/<template_id>.png`` for every template that renders, ``index.html`` and
-    ``index.md``; return the PNG paths (``.failures`` lists the templates that could not be drawn)."""
+    ``index.md``; return the PNG paths (``.failures`` lists the templates that could not be drawn).
+    ``apps`` (packages or keys) limits the gallery to those apps; by default it covers all of them."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     phone = _RecordingPhone(seed)
     fresh = phone.snapshot()
-    apps = [*all_apps(), phone.system]
-    for app in apps:
+    apps_ = [a for a in (*all_apps(), phone.system) if not apps or a.package in apps or a.key in apps]
+    if apps and not apps_:
+        raise KeyError(f"no simulated app among {apps}")
+    for app in apps_:
         if app.package not in (LAUNCHER, SYSTEM):
             _explore(phone, fresh, app.package, random.Random(f"gallery:{seed}:{app.package}"))
     gallery = Gallery()
-    for app in apps:
+    for app in apps_:
         for screen in app.screens.values():
             try:
                 entry = _render_one(phone, fresh, app, screen, out)
@@ -84,8 +87,8 @@ def render_gallery(out_dir: str | Path, seed: int = 0) -> Gallery:
             gallery.append(entry.path)
             gallery.entries.append(entry)
     phone.restore(fresh)
-    (out / "index.html").write_text(_html(gallery, apps, seed), encoding="utf-8")
-    (out / "index.md").write_text(_markdown(gallery, apps, seed), encoding="utf-8")
+    (out / "index.html").write_text(_html(gallery, apps_, seed), encoding="utf-8")
+    (out / "index.md").write_text(_markdown(gallery, apps_, seed), encoding="utf-8")
     return gallery
 
 
@@ -152,31 +155,52 @@ def _render_one(phone: _RecordingPhone, fresh: bytes, app: App, screen: ScreenDe
     state = phone.app_state(app.package) if app.package in phone.s.apps else None
     recorded = phone.pushed.get((app.package, screen.id), [])
     errors: list[str] = []
-    chosen: tuple[bytes, str, dict[str, Any]] | None = None
+    empty: list[Stack] = []
+    chosen: tuple[bytes, str, Stack] | None = None
     for stack in _candidates(recorded, screen.id, _arg_names(screen), state):
-        phone.restore(fresh)
-        try:
-            png, state_id, empty = _shoot(phone, app, screen, stack)
-        except Exception as exc:
-            errors.append(f"args {stack[-1][1]}: {_describe(exc)}")
-            continue
-        if not empty:
-            chosen = (png, state_id, stack[-1][1])
+        chosen = _attempt(phone, fresh, app, screen, stack, errors, skip_empty=empty)
+        if chosen is not None:
             break
-        chosen = chosen or (png, state_id, stack[-1][1])
+    for stack in empty if chosen is None else []:  # only placeholders: the first that draws
+        chosen = _attempt(phone, fresh, app, screen, stack, errors, skip_empty=None)
+        if chosen is not None:
+            break
     if chosen is None:
         raise RuntimeError("; ".join(errors) or "no candidate arguments")
-    png, state_id, args = chosen
+    png, state_id, stack = chosen
     path = out / f"{screen.template_id}.png"
     path.write_bytes(png)
     return GalleryEntry(
-        screen.template_id, app.package, app.label, screen.title, screen.kind, state_id, args, path
+        screen.template_id, app.package, app.label, screen.title, screen.kind, state_id, stack[-1][1], path
     )
 
 
-def _shoot(phone: Phone, app: App, screen: ScreenDef, stack: Stack) -> tuple[bytes, str, bool]:
-    """Show ``screen`` on top of ``stack``; return the PNG, the state id and whether it shows an
-    empty-state placeholder."""
+def _attempt(
+    phone: Phone,
+    fresh: bytes,
+    app: App,
+    screen: ScreenDef,
+    stack: Stack,
+    errors: list[str],
+    *,
+    skip_empty: list[Stack] | None,
+) -> tuple[bytes, str, Stack] | None:
+    """Show and draw one candidate; on an empty-state placeholder, set it aside in ``skip_empty``."""
+    phone.restore(fresh)
+    try:
+        state_id, empty = _show(phone, app, screen, stack)
+        if empty and skip_empty is not None:
+            skip_empty.append(stack)
+            return None
+        return phone.screenshot(), state_id, stack  # only a winner pays for the PNG
+    except Exception as exc:
+        errors.append(f"args {stack[-1][1]}: {_describe(exc)}")
+        return None
+
+
+def _show(phone: Phone, app: App, screen: ScreenDef, stack: Stack) -> tuple[str, bool]:
+    """Show ``screen`` on top of ``stack``; return its state id and whether it shows an empty-state
+    placeholder (then another candidate may show real content)."""
     if app.package == SYSTEM:
         host = next((p for p in phone.apps if p not in (LAUNCHER, SYSTEM)), LAUNCHER)
         phone.launch(host)
@@ -196,10 +220,9 @@ def _shoot(phone: Phone, app: App, screen: ScreenDef, stack: Stack) -> tuple[byt
     frame = phone.frame()
     if frame.screen.template_id != screen.template_id:
         raise RuntimeError(f"landed on {frame.state_id} instead")
-    png = phone.screenshot()
     phone.hierarchy()  # must serialise too
     empty = any(v.rid.endswith(":id/empty") for layer in frame.layers for v in layer.root.walk())
-    return png, frame.state_id, empty
+    return frame.state_id, empty
 
 
 def _arg_names(screen: ScreenDef) -> list[str]:

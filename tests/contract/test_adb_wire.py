@@ -204,7 +204,15 @@ def test_sim_serve_as_a_process_serves_the_unmodified_client(monkeypatch, no_rea
         port = probe.getsockname()[1]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "openmobile_cli.commands_sim_serve", "--adb-port", str(port), "--devices", "2"],
+        [
+            sys.executable,
+            "-m",
+            "openmobile_cli.commands_sim_serve",
+            "--adb-port",
+            str(port),
+            "--devices",
+            "2",
+        ],
         cwd=ROOT,
         env=env,
         stdout=subprocess.PIPE,
@@ -239,7 +247,10 @@ def test_shell_lists_and_quoting():
     assert adb_shell.run(dev, "getprop ro.serialno > /data/local/tmp/sn; cat /data/local/tmp/sn")[0] == (
         b"emulator-5554\n"
     )
-    assert adb_shell.uiautomator_launch_port(
-        "CLASSPATH=/data/local/tmp/u2.jar app_process / com.wetest.uia2.Main -p 9010"
-    ) == 9010
+    assert (
+        adb_shell.uiautomator_launch_port(
+            "CLASSPATH=/data/local/tmp/u2.jar app_process / com.wetest.uia2.Main -p 9010"
+        )
+        == 9010
+    )
     assert adb_shell.uiautomator_launch_port("echo hi") is None

@@ -8,6 +8,7 @@ hanging the adb server makes U2Device raise the transient device errors within i
 from __future__ import annotations
 
 import io
+import threading
 import time
 
 import pytest
@@ -207,6 +208,11 @@ def test_hung_server_raises_transient_timeout_within_the_call_timeout(fake_adb):
             getattr(device, op)()
         assert err.value.transient
         assert time.monotonic() - start < 0.8 + 0.5
+    # the abandoned calls end too: every adb socket times out within the call timeout
+    deadline = time.monotonic() + 3
+    while any(t.name == "u2:emulator-5554" for t in threading.enumerate()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(t.name == "u2:emulator-5554" for t in threading.enumerate())
     fake_adb.thaw()
     parse_hierarchy(device.hierarchy())  # the device recovers once the server answers again
 

@@ -289,3 +289,17 @@ def test_screenshots_are_sent_downscaled_with_the_action_box_and_cached_by_hash(
         )
         client.run(FUNCTIONALITY_EXTRACTION, moved)
         assert len(server.requests) == 2  # another action box is another request
+
+
+def test_the_bound_is_per_endpoint_across_separately_built_clients():
+    with FakeOpenAIServer(scores_reply, latency=0.15) as server:
+        clients = [_client(server, max_concurrency=2), _client(server, max_concurrency=2)]
+        threads = [
+            threading.Thread(target=c.map, args=(TASK_SCORING, [_task(i + 10 * k) for i in range(6)]))
+            for k, c in enumerate(clients)
+        ]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    assert len(server.requests) == 12 and server.max_in_flight == 2

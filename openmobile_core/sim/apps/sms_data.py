@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from datetime import datetime, timedelta
 
 from openmobile_core.sim import theme as T
@@ -48,7 +48,6 @@ class SmsState:
     send_on_enter: bool = True
     char_counter: bool = False
     theme: str = "System default"
-    extra: dict[str, str] = field(default_factory=dict)
 
 
 NAMES = [

@@ -6,12 +6,17 @@ correlated but far apart); visits follow a Zipf law over states (launch screens 
 time, deep screens once); every observation is its state's hash with a few bits of noise (most 0–4,
 some up to 20 — past the threshold, which splits a state like real rendering noise does).
 
-Both implementations run on the same input; the clusters are asserted identical. At sizes where the
-reference loop would take long (``--reference-cap``) it runs on the first screens of every app only
-and its time is extrapolated from how its cost grows (comparisons counted, not guessed): say so.
+Both implementations run on the same input; the clusters are asserted identical. Above
+``--reference-cap`` screens the plain loop runs on a prefix only (its clusters are checked against the
+vectorised ones on that prefix) and its full time is extrapolated by the ratio of the comparisons it
+would make, counted exactly from the clustering; the output says ESTIMATED.
 
-    .venv/bin/python benchmarks/bench_dedup.py            # 5k, 20k, 100k
-    .venv/bin/python benchmarks/bench_dedup.py --sizes 20000
+Two scenarios: all screens in one app (the loop's worst case: every screen is compared against one
+growing list of representatives) and the same number over 20 apps with per-app dedup (many small
+groups: the plain loop is cheap there and the vectorised path has less to win).
+
+    .venv/bin/python benchmarks/bench_dedup.py                 # 5k, 20k, 100k; both scenarios
+    .venv/bin/python benchmarks/bench_dedup.py --sizes 20000 --reference-cap 200000
 """
 
 from __future__ import annotations
@@ -88,50 +93,61 @@ def _same(a: Assignment, b: Assignment) -> bool:
     )
 
 
+SCENARIOS = {
+    # name: (apps, per_app)
+    "one-app": (1, True),  # one big app (or a global dedup): the greedy loop's worst case
+    "20-apps": (20, True),  # the same screens over 20 apps, per-app dedup: many small groups
+}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--sizes", type=int, nargs="+", default=[5_000, 20_000, 100_000])
+    parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), choices=list(SCENARIOS))
     parser.add_argument(
-        "--reference-cap", type=int, default=20_000, help="largest n the reference loop runs on in full"
+        "--reference-cap", type=int, default=20_000, help="largest n the plain loop runs on in full"
     )
-    parser.add_argument(
-        "--global", dest="global_", action="store_true", help="global dedup instead of per app"
-    )
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    kw = {"threshold": 0.95, "hash_size": 16, "per_app": not args.global_}
     print(
-        "Clustering core (HashedScreen list → assignment arrays); both sides then share the same\n"
-        "cluster-record construction, timed separately. Best of 3 (1 for long reference runs).\n"
+        "Clustering core: HashedScreen list → assignment arrays, for both; both then share the same\n"
+        f"cluster-record construction (timed separately). Best of {2 * args.repeats + 1} (vectorised) and\n"
+        f"{args.repeats} (plain loop, once above 20k). Threshold 0.95, 256 bits.\n"
     )
-    header = f"{'n':>7} {'clusters':>8} {'vector s':>9} {'no-index s':>10} {'plain s':>9} {'speed-up':>9} {'records s':>9}  note"
-    print(header)
-    for n in args.sizes:
-        screens = normalise(synthetic(n))
-        fast, t_fast = best_of(3, assign_vectorised, screens, **kw)
-        brute, t_brute = best_of(3, assign_vectorised, screens, index=False, **kw)
-        assert _same(fast, brute)
-        clusters, t_records = timed(build_clusters, screens, fast, 256)
-        if n <= args.reference_cap:
-            ref, t_ref = best_of(3 if n <= 20_000 else 1, assign_reference, screens, **kw)
-            assert _same(ref, fast), "vectorised clusters differ from the plain loop"
-            note = "same clusters as the plain loop"
-        else:
-            # Greedy is prefix-stable: the plain loop on a prefix must agree with the vectorised
-            # result restricted to it; its time scales with the comparisons it makes (counted).
-            m = args.reference_cap
-            prefix = screens[:m]
-            ref, t_ref_m = best_of(1, assign_reference, prefix, **kw)
-            assert _same(ref, assign_vectorised(prefix, **kw)) and np.array_equal(
-                ref.rep_pos, fast.rep_pos[:m]
+    print(
+        f"{'scenario':>9} {'n':>7} {'clusters':>8} {'vector s':>9} {'no-index s':>10} {'plain s':>9} "
+        f"{'speed-up':>9} {'records s':>9}  note"
+    )
+    for name in args.scenarios:
+        apps, per_app = SCENARIOS[name]
+        kw = {"threshold": 0.95, "hash_size": 16, "per_app": per_app}
+        for n in args.sizes:
+            screens = normalise(synthetic(n, apps=apps))
+            fast, t_fast = best_of(2 * args.repeats + 1, assign_vectorised, screens, **kw)
+            brute, t_brute = best_of(args.repeats, assign_vectorised, screens, index=False, **kw)
+            assert _same(fast, brute)
+            clusters, t_records = timed(build_clusters, screens, fast, 256)
+            if n <= args.reference_cap:
+                ref, t_ref = best_of(args.repeats if n <= 20_000 else 1, assign_reference, screens, **kw)
+                assert _same(ref, fast), "vectorised clusters differ from the plain loop"
+                note = "same clusters as the plain loop"
+            else:
+                # Greedy is prefix-stable: the plain loop on a prefix must agree with the vectorised
+                # result restricted to it; its time scales with the comparisons it makes (counted).
+                m = args.reference_cap
+                prefix = screens[:m]
+                ref, t_ref_m = best_of(1, assign_reference, prefix, **kw)
+                assert _same(ref, assign_vectorised(prefix, **kw))
+                assert np.array_equal(ref.rep_pos, fast.rep_pos[:m])
+                ratio = _comparisons(screens, fast, per_app) / _comparisons(prefix, ref, per_app)
+                t_ref = t_ref_m * ratio
+                note = f"plain loop ESTIMATED: {t_ref_m:.2f}s on the first {m} x {ratio:.1f} (ratio of comparisons)"
+            print(
+                f"{name:>9} {n:>7} {len(clusters):>8} {t_fast:>9.3f} {t_brute:>10.3f} {t_ref:>9.3f} "
+                f"{t_ref / t_fast:>8.1f}x {t_records:>9.3f}  {note}"
             )
-            ratio = _comparisons(screens, fast, kw["per_app"]) / _comparisons(prefix, ref, kw["per_app"])
-            t_ref = t_ref_m * ratio
-            note = f"plain loop ESTIMATED: {t_ref_m:.2f}s on the first {m} × {ratio:.1f} (comparison count ratio)"
-        print(
-            f"{n:>7} {len(clusters):>8} {t_fast:>9.3f} {t_brute:>10.3f} {t_ref:>9.3f} {t_ref / t_fast:>8.1f}× {t_records:>9.3f}  {note}"
-        )
 
 
 def _comparisons(screens: list[HashedScreen], assigned: Assignment, per_app: bool) -> int:

@@ -24,6 +24,9 @@ def register(app: typer.Typer) -> None:
         no_args_is_help=True,
     )
     app.add_typer(sim, name="sim")
+    from openmobile_cli.commands_sim_serve import register_serve
+
+    register_serve(sim)
 
     @sim.command("apps")
     def apps(

@@ -306,7 +306,8 @@ def _nest(flat: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-_SECRET_WORDS = ("key", "token", "secret", "password")
+_SECRET_NAMES = ("key", "api_key", "token", "secret", "password")
+_SECRET_SUFFIXES = ("_key", "_token", "_secret", "_password")
 
 
 def redacted(settings: Settings) -> dict[str, Any]:
@@ -318,7 +319,7 @@ def redacted(settings: Settings) -> dict[str, Any]:
         if isinstance(value, list):
             return [scrub(v, key) for v in value]
         lowered = key.lower()
-        if value and any(w in lowered for w in _SECRET_WORDS) and not lowered.endswith("_env"):
+        if value and (lowered in _SECRET_NAMES or lowered.endswith(_SECRET_SUFFIXES)):
             return "***"
         return value
 

@@ -15,14 +15,12 @@ What it takes care of beyond calling the client:
 from __future__ import annotations
 
 import logging
-import queue
 import re
 import socket
 import subprocess
-import threading
 import uuid
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import adbutils
 import uiautomator2
@@ -32,6 +30,7 @@ from uiautomator2 import exceptions as u2err
 from openmobile_core.config import DevicesConfig
 from openmobile_core.device import reset_plan
 from openmobile_core.device.base import ForegroundApp, Key
+from openmobile_core.device.guard import CallGuard
 from openmobile_core.device.stability import wait_until_stable
 from openmobile_core.errors import DeviceDisconnectedError, DeviceError, DeviceTimeoutError
 
@@ -177,58 +176,6 @@ def _translate(exc: BaseException, serial: str, op: str) -> DeviceError:
     return DeviceError(f"{where} failed: {type(exc).__name__}: {exc}")  # RPC errors: not transient
 
 
-class _Guard:
-    """Runs calls on a worker thread and stops waiting after a deadline (the stuck call is abandoned)."""
-
-    def __init__(self, name: str) -> None:
-        self._name = name
-        self._lock = threading.Lock()
-        self._jobs: queue.SimpleQueue[Any] | None = None
-
-    def _queue(self) -> queue.SimpleQueue[Any]:
-        with self._lock:
-            if self._jobs is None:
-                jobs: queue.SimpleQueue[Any] = queue.SimpleQueue()
-                threading.Thread(target=self._work, args=(jobs,), name=self._name, daemon=True).start()
-                self._jobs = jobs
-            return self._jobs
-
-    @staticmethod
-    def _work(jobs: queue.SimpleQueue[Any]) -> None:
-        while (job := jobs.get()) is not None:
-            job()
-
-    def run(self, fn: Callable[[], T], timeout: float) -> T:
-        done = threading.Event()
-        box: dict[str, Any] = {}
-
-        def job() -> None:
-            try:
-                box["value"] = fn()
-            except BaseException as exc:
-                box["error"] = exc
-            finally:
-                done.set()
-
-        jobs = self._queue()
-        jobs.put(job)
-        if not done.wait(timeout):
-            with self._lock:  # abandon the stuck worker; it exits once its call returns
-                if self._jobs is jobs:
-                    self._jobs = None
-            jobs.put(None)
-            raise TimeoutError(f"no answer within {timeout:.1f}s")
-        if "error" in box:
-            raise box["error"]
-        return box["value"]
-
-    def close(self) -> None:
-        with self._lock:
-            if self._jobs is not None:
-                self._jobs.put(None)
-                self._jobs = None
-
-
 def _px(value: float) -> int:
     return max(0, round(float(value)))
 
@@ -252,7 +199,7 @@ class U2Device:
         self._client = _Client(
             adb_host or self.config.adb_host, adb_port or self.config.adb_port, self.timeout
         )
-        self._guard = _Guard(f"u2:{serial}")
+        self._guard = CallGuard(f"u2:{serial}")
         self._size: tuple[int, int] | None = None
         self._closed = False
         self._adb: adbutils.AdbDevice = self._client.device(serial)
@@ -365,8 +312,9 @@ class U2Device:
                 continue
             ok = step.expect in out if step.expect is not None else code == 0
             if not ok:
+                hint = " (app-data resets need a root adbd: adb root)" if "ermission denied" in out else ""
                 raise DeviceError(
-                    f"{self.serial}: {op}: {' '.join(step.argv)!r} → {code}: {out.strip()[:200]}"
+                    f"{self.serial}: {op}: {' '.join(step.argv)!r} → {code}: {out.strip()[:200]}{hint}"
                 )
         return True
 

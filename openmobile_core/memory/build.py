@@ -100,7 +100,14 @@ def dedup_app(
     max_workers: int = 2,
 ) -> DedupOutcome:
     """Dedup one app's observations (``app=None``: the whole run, per app or globally as configured),
-    write screens / members / neighbors, store the quality metrics, return what happened."""
+    write screens / members / neighbors (replacing this scope's previous result), store the quality
+    metrics under stage ``memory`` (app ``*`` for the whole run), return what happened.
+
+    First-seen order is app, session index, step. Observations whose foreground package is not the
+    explored app (the launcher after leaving it, another app) are left out unless ``include_foreign``;
+    an unreadable screenshot is skipped and reported, never fatal."""
+    if not config.per_app and app is not None:
+        raise ValueError("global dedup (memory.per_app = false) runs over the whole run: pass app=None")
     repo = MemoryRepo(store)
     observations = repo.observations(run_id, app)
     foreign = 0

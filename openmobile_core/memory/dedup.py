@@ -372,6 +372,8 @@ def _chunk_bounds(nbits: int, t: int) -> np.ndarray | None:
 def _chunk_keys(words: np.ndarray, groups: np.ndarray, nbits: int, t: int) -> np.ndarray | None:
     """``(n, m)`` int64 keys ``chunk number | group | chunk bits``: equal keys = same chunk of the
     same group with the same bits. None when the index does not apply."""
+    # The widest chunks the pigeonhole allows (m = t + 1) are the most selective: screens of one app
+    # share much of their layout, and narrow chunks would collide between different screens.
     bounds = _chunk_bounds(nbits, t)
     if bounds is None:
         return None
@@ -382,30 +384,54 @@ def _chunk_keys(words: np.ndarray, groups: np.ndarray, nbits: int, t: int) -> np
         return None
     raw = np.ascontiguousarray(words.astype(">u8")).view(np.uint8)
     bits = np.unpackbits(raw, axis=1)[:, raw.shape[1] * 8 - nbits :]
-    # Chunk values as one float matrix product (exact: every value is below 2**24).
-    weights = np.zeros((nbits, m), dtype=np.float64)
+    # Gather each chunk's bits right-aligned into 24 (zero bits in front), pack to 3 bytes each.
+    padded = np.concatenate([np.zeros((bits.shape[0], 1), dtype=np.uint8), bits], axis=1)
+    gather = np.zeros((m, _MAX_CHUNK_BITS), dtype=np.int64)
     for c in range(m):
-        s, e = int(bounds[c]), int(bounds[c + 1])
-        weights[s:e, c] = 2.0 ** np.arange(e - s - 1, -1, -1)
-    values = (bits.astype(np.float64) @ weights).astype(np.int64)
+        lo, hi = int(bounds[c]), int(bounds[c + 1])
+        gather[c, _MAX_CHUNK_BITS - (hi - lo) :] = np.arange(lo, hi) + 1
+    packed = np.packbits(padded[:, gather.ravel()].reshape(-1, m, _MAX_CHUNK_BITS), axis=2).astype(np.int64)
+    values = (packed[:, :, 0] << 16) | (packed[:, :, 1] << 8) | packed[:, :, 2]
     chunk_ids = np.arange(m, dtype=np.int64) << (group_bits + _MAX_CHUNK_BITS)
     return values | (groups.astype(np.int64) << _MAX_CHUNK_BITS)[:, None] | chunk_ids[None, :]
 
 
 class _ChunkIndex:
-    """Every representative's chunk keys in one sorted array, with its creation index alongside."""
+    """Every representative's chunk keys in one sorted array (with its creation index alongside),
+    plus the distinct keys and where each one's run starts."""
 
     def __init__(self) -> None:
         self.sorted_keys = np.zeros(0, dtype=np.int64)
         self.rep_ids = np.zeros(0, dtype=np.int64)
+        self.n_reps = 0
+        self._runs()
+
+    def _runs(self) -> None:
+        keys = self.sorted_keys
+        if keys.size:
+            starts = np.flatnonzero(np.concatenate(([True], keys[1:] != keys[:-1])))
+        else:
+            starts = np.zeros(0, dtype=np.int64)
+        self.distinct = keys[starts]
+        self.starts = np.append(starts, keys.size)
 
     def add(self, keys: np.ndarray, ids: np.ndarray) -> None:
         flat = keys.ravel()
         flat_ids = np.repeat(ids, keys.shape[1])
         order = np.argsort(flat, kind="stable")
-        at = np.searchsorted(self.sorted_keys, flat[order], side="right")
-        self.sorted_keys = np.insert(self.sorted_keys, at, flat[order])
-        self.rep_ids = np.insert(self.rep_ids, at, flat_ids[order])
+        new_keys, new_ids = flat[order], flat_ids[order]
+        # Merge two sorted arrays: new item i lands after the old ones ≤ it and after new items < i.
+        at = np.searchsorted(self.sorted_keys, new_keys, side="right") + np.arange(new_keys.size)
+        size = self.sorted_keys.size + new_keys.size
+        old_slots = np.ones(size, dtype=bool)
+        old_slots[at] = False
+        merged_keys = np.empty(size, dtype=np.int64)
+        merged_ids = np.empty(size, dtype=np.int64)
+        merged_keys[at], merged_ids[at] = new_keys, new_ids
+        merged_keys[old_slots], merged_ids[old_slots] = self.sorted_keys, self.rep_ids
+        self.sorted_keys, self.rep_ids = merged_keys, merged_ids
+        self.n_reps += keys.shape[0]
+        self._runs()
 
     def match(
         self,
@@ -422,24 +448,22 @@ class _ChunkIndex:
         would cost more than comparing brute force (unless ``forced``)."""
         b, m = q_keys.shape
         flat = q_keys.ravel()
-        # Needles in order make the binary searches walk forward (much faster than random order).
+        # Needles in order make the binary search walk forward (much faster than random order), and
+        # the candidate runs then come out in index order too.
         needle_order = np.argsort(flat)
         needles = flat[needle_order]
-        lo_sorted = np.searchsorted(self.sorted_keys, needles, side="left")
-        cnt_sorted = np.searchsorted(self.sorted_keys, needles, side="right") - lo_sorted
-        lo = np.empty_like(lo_sorted)
-        cnt = np.empty_like(cnt_sorted)
-        lo[needle_order] = lo_sorted
-        cnt[needle_order] = cnt_sorted
+        pos = np.minimum(np.searchsorted(self.distinct, needles, side="left"), max(self.distinct.size - 1, 0))
+        hit = self.distinct[pos] == needles if self.distinct.size else np.zeros(needles.size, dtype=bool)
+        pos = pos[hit]
+        lo = self.starts[pos]
+        cnt = self.starts[pos + 1] - lo
         total = int(cnt.sum())
-        n_reps = int(self.rep_ids.size // m) if m else 0
-        if not forced and total * 3 > b * n_reps:
+        if not forced and total * 3 > b * self.n_reps:
             return False
         if total == 0:
             return True
-        q_idx = np.repeat(np.repeat(np.arange(b), m), cnt)
-        offsets = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-        r_idx = self.rep_ids[np.repeat(lo, cnt) + offsets]
+        q_idx = np.repeat(needle_order[hit] // m, cnt)
+        r_idx = self.rep_ids[np.repeat(lo - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)]
         d = hamming_rows(q[q_idx], reps[r_idx])
         ok = d <= t
         if not ok.any():

@@ -109,7 +109,11 @@ def test_adbutils_shell_sync_and_v2(fake_adb):
     import adbutils
 
     client = adbutils.AdbClient(port=fake_adb.port)
+    client.wait_for(timeout=1)  # host:wait-for-any-device
+    client.wait_for("emulator-5556", timeout=1)  # host-serial:…:wait-for-any-device
+    assert [i.tags["transport_id"] for i in client.list(extended=True)] == ["1", "2"]
     dev = client.device("emulator-5554")
+    assert dev.get_state() == "device" and dev.get_serialno() == "emulator-5554"
     assert dev.shell2("false").returncode == 1
     assert dev.shell2("nosuchcmd").returncode == 127
     assert dev.shell2("echo a && echo b || echo c").output == "a\nb\n"

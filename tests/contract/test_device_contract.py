@@ -194,6 +194,7 @@ def test_killed_server_raises_transient_disconnect_quickly(fake_adb, op):
         getattr(device, op)(*args)
     assert err.value.transient
     assert time.monotonic() - start < 1.5
+    device.close()
 
 
 def test_hung_server_raises_transient_timeout_within_the_call_timeout(fake_adb):
@@ -208,13 +209,19 @@ def test_hung_server_raises_transient_timeout_within_the_call_timeout(fake_adb):
             getattr(device, op)()
         assert err.value.transient
         assert time.monotonic() - start < 0.8 + 0.5
-    # the abandoned calls end too: every adb socket times out within the call timeout
-    deadline = time.monotonic() + 3
-    while any(t.name == "u2:emulator-5554" for t in threading.enumerate()) and time.monotonic() < deadline:
+
+    # The abandoned calls end too, each of their adb sockets timing out within the call timeout
+    # (uiautomator2 retries a failed RPC once: up to three socket timeouts), not after adbutils' 600 s.
+    def workers() -> list[threading.Thread]:
+        return [t for t in threading.enumerate() if t.name == device._guard.name]
+
+    deadline = time.monotonic() + 8
+    while workers() and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert not any(t.name == "u2:emulator-5554" for t in threading.enumerate())
+    assert not workers()
     fake_adb.thaw()
     parse_hierarchy(device.hierarchy())  # the device recovers once the server answers again
+    device.close()
 
 
 def test_unreachable_server_fails_fast_without_starting_adb(no_real_adb):

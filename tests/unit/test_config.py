@@ -83,6 +83,7 @@ def test_config_show_redacts_secrets(tmp_path: Path):
     data = json.loads(result.output)
     assert data["models"]["annotator"]["model"] == "openai/qwen3-vl"
     assert data["models"]["annotator"]["api_key_env"] == "MY_KEY"  # a name, not a secret
+    assert data["models"]["annotator"]["max_tokens"] == 4096  # not a secret either
     assert redacted(load_config(None, {}, env={}))["explore"]["steps"] == 10
 
 

@@ -4,8 +4,8 @@ annotation status kept, embeddings and index only when missing or changed, retri
 from __future__ import annotations
 
 import io
-import zlib
 import xml.etree.ElementTree as ET
+import zlib
 
 import numpy as np
 import pytest
@@ -288,3 +288,13 @@ def test_graphml_from_the_store(data_dir):
 def test_replace_functionalities_of_an_unknown_screen_fails(data_dir):
     with Store(data_dir) as store, pytest.raises(KeyError):
         MemoryRepo(store).replace_functionalities(RUN, "screen_nope", [])
+
+
+def test_global_dedup_covers_the_whole_run(data_dir):
+    with Store(data_dir) as store:
+        _write(store)
+        with pytest.raises(ValueError, match="whole run"):
+            dedup_app(store, RUN, APP, MemoryConfig(per_app=False))
+        outcome = dedup_app(store, RUN, None, MemoryConfig(per_app=False))
+        assert len(outcome.clusters) == 3
+        assert {m["app"] for m in RunRepo(store).metrics(RUN, "memory")} == {"*"}

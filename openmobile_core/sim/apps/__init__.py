@@ -6,8 +6,7 @@ import importlib
 
 from openmobile_core.sim.app import App
 
-# (module, class) in home-screen order. An app whose module is missing is skipped so that apps
-# can land one at a time; the catalog test pins the full set.
+# (module, class) in home-screen order.
 APP_MODULES: list[tuple[str, str]] = [
     ("launcher", "Launcher"),
     ("settings", "SettingsApp"),
@@ -29,12 +28,7 @@ def all_apps() -> list[App]:
     if _CACHE is None:
         apps = []
         for module, cls in APP_MODULES:
-            try:
-                mod = importlib.import_module(f"{__name__}.{module}")
-            except ModuleNotFoundError as exc:
-                if exc.name == f"{__name__}.{module}":
-                    continue
-                raise
+            mod = importlib.import_module(f"{__name__}.{module}")
             apps.append(getattr(mod, cls)())
         _CACHE = apps
     return _CACHE

@@ -382,16 +382,21 @@ def _chunk_keys(words: np.ndarray, groups: np.ndarray, nbits: int, t: int) -> np
     chunk_id_bits = max(1, (m - 1).bit_length())
     if chunk_id_bits + group_bits + _MAX_CHUNK_BITS > 63:
         return None
-    raw = np.ascontiguousarray(words.astype(">u8")).view(np.uint8)
-    bits = np.unpackbits(raw, axis=1)[:, raw.shape[1] * 8 - nbits :]
-    # Gather each chunk's bits right-aligned into 24 (zero bits in front), pack to 3 bytes each.
-    padded = np.concatenate([np.zeros((bits.shape[0], 1), dtype=np.uint8), bits], axis=1)
-    gather = np.zeros((m, _MAX_CHUNK_BITS), dtype=np.int64)
+    # Slice each chunk straight out of the uint64 words (bit 0 = the most significant bit of word
+    # 0, after the zero padding in front of a hash shorter than its words).
+    pad = words.shape[1] * 64 - nbits
+    values = np.empty((words.shape[0], m), dtype=np.int64)
     for c in range(m):
-        lo, hi = int(bounds[c]), int(bounds[c + 1])
-        gather[c, _MAX_CHUNK_BITS - (hi - lo) :] = np.arange(lo, hi) + 1
-    packed = np.packbits(padded[:, gather.ravel()].reshape(-1, m, _MAX_CHUNK_BITS), axis=2).astype(np.int64)
-    values = (packed[:, :, 0] << 16) | (packed[:, :, 1] << 8) | packed[:, :, 2]
+        lo, hi = pad + int(bounds[c]), pad + int(bounds[c + 1])
+        first, last = lo // 64, (hi - 1) // 64
+        if first == last:
+            part = words[:, first] >> np.uint64(64 - (hi - 64 * first))
+            values[:, c] = (part & np.uint64((1 << (hi - lo)) - 1)).astype(np.int64)
+        else:
+            low_bits = hi - 64 * last  # bits of the chunk in the second word
+            head = words[:, first] & np.uint64((1 << (64 * last - lo)) - 1)
+            tail = words[:, last] >> np.uint64(64 - low_bits)
+            values[:, c] = ((head << np.uint64(low_bits)) | tail).astype(np.int64)
     chunk_ids = np.arange(m, dtype=np.int64) << (group_bits + _MAX_CHUNK_BITS)
     return values | (groups.astype(np.int64) << _MAX_CHUNK_BITS)[:, None] | chunk_ids[None, :]
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from openmobile_core.errors import StoreError
 
-BRUTE_FORCE_MAX = 512
+BRUTE_FORCE_MAX = 2048  # exact search below this size (benchmarks/bench_embed.py: brute force wins to ~5k)
 _HNSW_M = 16
 _HNSW_EF_CONSTRUCTION = 200
 _SAFE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
@@ -96,14 +96,19 @@ class VectorIndex:
         want = min(n, k + len(exclude))
         if self._hnsw is None or n <= self.brute_force_max:
             sims = q @ self.vectors.T
-            if want < n:
-                top = np.argpartition(-sims, want - 1, axis=1)[:, :want]
-            else:
-                top = np.broadcast_to(np.arange(n), (q.shape[0], n))
-            rows = []
-            for i in range(q.shape[0]):
-                order = sorted(top[i], key=lambda j, i=i: (-sims[i, j], j))
-                rows.append([(self.ids[j], float(sims[i, j])) for j in order])
+            top = (
+                np.argpartition(-sims, want - 1, axis=1)[:, :want]
+                if want < n
+                else np.tile(np.arange(n), (q.shape[0], 1))
+            )
+            vals = np.take_along_axis(sims, top, axis=1)
+            order = np.lexsort((top, -vals), axis=-1)  # best first, ties by position
+            top = np.take_along_axis(top, order, axis=1)
+            vals = np.take_along_axis(vals, order, axis=1)
+            rows = [
+                [(self.ids[j], float(v)) for j, v in zip(top[i].tolist(), vals[i].tolist(), strict=True)]
+                for i in range(q.shape[0])
+            ]
         else:
             hnsw = self._hnsw
             hnsw.set_ef(max(64, 2 * want))  # type: ignore[attr-defined]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import random
 
 import pytest
@@ -146,3 +147,35 @@ def test_clusters_are_frozen_records():
     assert isinstance(cluster, Cluster)
     with pytest.raises(AttributeError):
         cluster.app = "b"  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("hash_size, threshold", [(16, 0.95), (16, 1.0), (8, 0.95), (5, 0.9), (16, 0.97)])
+def test_chunk_index_finds_matches_that_share_a_single_chunk(hash_size, threshold):
+    """The pigeonhole worst case: distance exactly t, one differing bit in every chunk but one.
+    The differing bits sit right next to the clean chunk's edges (where an off-by-one in slicing
+    the chunks would show), or anywhere in their chunk."""
+    from openmobile_core.memory.dedup import _chunk_bounds
+
+    nbits = hash_size * hash_size
+    t = max_distance(threshold, nbits)
+    bounds = _chunk_bounds(nbits, t)
+    assert bounds is not None and len(bounds) - 1 >= t + 1
+    chunks = [(int(a), int(b)) for a, b in itertools.pairwise(bounds)]
+    rng = random.Random(hash_size)
+    base = rng.getrandbits(nbits)
+    for clean in range(len(chunks)):
+        for placement in ("edge", "random"):
+            others = [c for c in range(len(chunks)) if c != clean][:t]
+            flips = []
+            for c in others:
+                lo, hi = chunks[c]
+                if placement == "edge":
+                    flips.append(lo if c > clean else hi - 1)  # the bit nearest the clean chunk
+                else:
+                    flips.append(rng.randrange(lo, hi))
+            # bit i counts from the most significant end, as in the hex string
+            probe = _flip(base, [nbits - 1 - b for b in flips])
+            items = [("rep", "a", _hex(base, nbits)), ("probe", "a", _hex(probe, nbits))]
+            got = greedy_dedup(items, threshold=threshold, hash_size=hash_size, index=True, block_size=1)
+            assert [c.member_ids for c in got] == [("rep", "probe")], (clean, placement, flips)
+            assert got[0].members[1].hamming == len(flips) <= t

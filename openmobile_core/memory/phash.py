@@ -55,27 +55,23 @@ def phash_image(
     image: Image.Image,
     *,
     hash_size: int = DEFAULT_HASH_SIZE,
-    mask_status_bar_rows: int | None = None,
     mask: bool = False,
+    mask_rows: int | None = None,
 ) -> str:
-    """Hex pHash of a PIL image; ``mask`` paints the status bar (or ``mask_status_bar_rows`` rows) first."""
+    """Hex pHash of a PIL image; ``mask`` paints the status bar (or the top ``mask_rows`` rows) first."""
     if mask:
-        image = mask_status_bar(image, mask_status_bar_rows)
+        image = mask_status_bar(image, mask_rows)
     return str(imagehash.phash(image, hash_size=hash_size))
 
 
 def phash_png(
-    data: bytes,
-    *,
-    hash_size: int = DEFAULT_HASH_SIZE,
-    mask: bool = False,
-    mask_rows: int | None = None,
+    data: bytes, *, hash_size: int = DEFAULT_HASH_SIZE, mask: bool = False, mask_rows: int | None = None
 ) -> str:
     """Hex pHash of encoded image bytes (PNG or any format Pillow reads)."""
     try:
         with Image.open(io.BytesIO(data)) as image:
             image.load()
-            return phash_image(image, hash_size=hash_size, mask=mask, mask_status_bar_rows=mask_rows)
+            return phash_image(image, hash_size=hash_size, mask=mask, mask_rows=mask_rows)
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
         raise ImageDecodeError(f"cannot hash screenshot ({len(data)} bytes): {exc}") from None
 

@@ -21,6 +21,7 @@ from typing import Literal
 
 import numpy as np
 
+from openmobile_core.config import MemoryConfig
 from openmobile_core.memory.index import VectorIndex
 from openmobile_core.memory.records import FunctionalityRecord, Neighbor, ScreenRecord
 from openmobile_core.store.db import Store
@@ -139,7 +140,9 @@ class Retriever:
             self._neighbors.setdefault((n.screen_id, n.direction), []).append(n)
 
     @classmethod
-    def from_config(cls, memory: AppMemory, config, index: VectorIndex | None = None) -> Retriever:
+    def from_config(
+        cls, memory: AppMemory, config: MemoryConfig, index: VectorIndex | None = None
+    ) -> Retriever:
         """From a ``MemoryConfig``."""
         return cls(
             memory,

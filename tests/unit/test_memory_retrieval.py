@@ -130,3 +130,11 @@ def test_short_term_memory_orders_by_transition_count():
     ctx = Retriever(memory, predecessors=0, successors=10).context("s0")
     assert ctx.short_term.predecessors == () and len(ctx.short_term.successors) == 4
     assert ctx.long_term == ()  # nothing embedded
+
+
+def test_retriever_from_config():
+    from openmobile_core.config import MemoryConfig
+
+    memory = AppMemory.build(APP, [_screen(0)], [], [])
+    r = Retriever.from_config(memory, MemoryConfig(long_term_k=7, successors=2, diversity_threshold=0.7))
+    assert (r.long_term_k, r.successors, r.predecessors, r.diversity_threshold) == (7, 2, 1, 0.7)

@@ -48,15 +48,16 @@ def explore_flow(
         "devices.spec": devices, "seed": seed,
     })
     explore = settings.explore
+    targets = resolve_apps(apps if apps is not None else explore.apps)
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     runs.ensure_run(run, settings.model_dump(mode="json"), settings.seed)
     pool = pool_for(settings.devices, settings.seed)
-    print(f"explore run {run}: {len(resolve_apps(apps))} apps × {explore.sessions_per_app} sessions × "
+    print(f"explore run {run}: {len(targets)} apps × {explore.sessions_per_app} sessions × "
           f"{explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), policy {explore.policy}")
     futures = {}
     skipped = []
-    for app in resolve_apps(apps):
+    for app in targets:
         params = {"sessions": explore.sessions_per_app, "steps": explore.steps, "policy": explore.policy}
         shard = runs.ensure_shard(run, STAGE, app, params=params)
         existing = runs.shard(shard)
@@ -72,7 +73,7 @@ def explore_flow(
     summary = collect(STAGE, run, futures, skipped)
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary(run)}
     rows = []
-    for app in resolve_apps(apps):
+    for app in targets:
         r = stats.get(app, {})
         rows.append({"app": app, "status": "failed" if app in summary.failed else "done",
                      "sessions": r.get("sessions", 0), "transitions": r.get("transitions", 0),

@@ -54,7 +54,9 @@ def register(app: typer.Typer) -> None:
     def explore(
         ctx: typer.Context,
         devices: Annotated[str | None, typer.Option(help="device pool: sim:N, adb:SERIAL,…, adb:auto")] = None,
-        apps: Annotated[str, typer.Option(help="'all' or comma-separated packages")] = "all",
+        apps: Annotated[
+            str | None, typer.Option(help="'all' or comma-separated packages (default: explore.apps)")
+        ] = None,
         sessions: Annotated[int | None, typer.Option(help="sessions per app")] = None,
         steps: Annotated[int | None, typer.Option(help="steps per session")] = None,
         policy: Annotated[str | None, typer.Option(help="random | frontier")] = None,
@@ -69,7 +71,7 @@ def register(app: typer.Typer) -> None:
             "explore.policy": policy,
         })
         try:
-            targets = resolve_apps(apps)
+            targets = resolve_apps(apps or settings.explore.apps)
             summary = run_explore(settings, run, targets, settings.explore.sessions_per_app, force)
         except OpenMobileError as exc:
             err_console.print(f"[red]error:[/red] {exc}")

@@ -23,6 +23,7 @@ from typer.core import TyperGroup
 
 from openmobile_cli.context import AppContext, console, ctx_of
 from openmobile_core.config import redacted
+from openmobile_core.errors import ConfigError
 from openmobile_core.store import Store
 from openmobile_core.store.runs import RunRepo
 
@@ -157,7 +158,16 @@ _register()
 
 
 def main() -> None:
-    app()
+    from openmobile_core.errors import OpenMobileError
+
+    try:
+        app()
+    except OpenMobileError as exc:
+        # A known failure (a locked store, a lost device, a bad model reply) is a message, not a traceback.
+        from openmobile_cli.context import err_console
+
+        err_console.print(f"[red]error:[/red] {exc}", highlight=False)
+        raise SystemExit(2 if isinstance(exc, ConfigError) else 1) from None
 
 
 if __name__ == "__main__":

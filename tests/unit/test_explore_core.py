@@ -11,7 +11,7 @@ from openmobile_core.config import ExploreConfig, SimConfig
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.errors import DeviceDisconnectedError
 from openmobile_core.explore.observe import observe
-from openmobile_core.explore.policy import AppMemory, Frontier, RandomWalk
+from openmobile_core.explore.policy import AppMemory, Frontier, Move, RandomWalk
 from openmobile_core.explore.session import SessionSpec, run_session
 from openmobile_core.explore.shard import explore_app
 from openmobile_core.explore.text import RoleTextSource
@@ -56,10 +56,16 @@ def test_frontier_tries_untried_first():
     assert memory.tried[first.signature or ""] == 0
     for e in obs.interactable:
         memory.tried[e.signature()] = 5
+    # Untried scroll/back come before elements tried five times...
+    picks = {Frontier(ExploreConfig()).choose(obs, memory, random.Random(i)).kind for i in range(30)}
+    assert picks and picks <= {"back", "scroll_down", "scroll_up"}
+    # ...and once those are tried too, the least-tried element wins every time.
+    for kind in ("back", "scroll_down", "scroll_up"):
+        memory.tried[Frontier.pseudo_key(Move(kind), obs)] = 5
     target = obs.interactable[0]
     memory.tried[target.signature()] = 1
-    picks = {Frontier(ExploreConfig()).choose(obs, memory, random.Random(i)).kind for i in range(30)}
-    assert picks <= {"back", "scroll_down", "scroll_up", "click", "long_press", "type"}
+    chosen = {Frontier(ExploreConfig()).choose(obs, memory, random.Random(i)).element for i in range(30)}
+    assert chosen == {target}
 
 
 def test_session_records_consistent_rows(data_dir):

@@ -192,8 +192,9 @@ class Settings(BaseSettings):
         dotenv_settings: PydanticBaseSettingsSource,
         file_secret_settings: PydanticBaseSettingsSource,
     ) -> tuple[PydanticBaseSettingsSource, ...]:
-        # Flags (init) beat env, env beats the YAML file, which _load merges into init below.
-        return (init_settings, env_settings)
+        # load_config layers file, env and flags itself (so each error names its origin); pydantic
+        # reads nothing on its own.
+        return (init_settings,)
 
     @property
     def db_path(self) -> Path:

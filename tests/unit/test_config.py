@@ -72,6 +72,14 @@ def test_cli_bad_env_value_exits_2(tmp_path: Path, monkeypatch):
     assert "memory.similarity_threshold" in result.output
 
 
+def test_bad_env_value_is_not_blamed_on_the_file(tmp_path: Path):
+    cfg = tmp_path / "ok.yaml"
+    cfg.write_text("explore:\n  steps: 5\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(cfg, {}, env={"OPENMOBILE_MEMORY__SIMILARITY_THRESHOLD": "lots"})
+    assert "memory.similarity_threshold" in str(info.value) and str(cfg) not in str(info.value)
+
+
 def test_config_show_redacts_secrets(tmp_path: Path):
     cfg = tmp_path / "openmobile.yaml"
     cfg.write_text(

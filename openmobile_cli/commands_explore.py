@@ -125,4 +125,10 @@ def _rerun_explore(settings: Settings, run: str, shards: list) -> dict:
     return run_explore(settings, run, [s.app for s in shards], sessions, force=True)
 
 
-RERUNNERS = {"explore": _rerun_explore}
+def _rerun_memory(settings: Settings, run: str, shards: list) -> dict:
+    from openmobile_cli.commands_memory import run_memory
+
+    return run_memory(settings, run, [s.app for s in shards])
+
+
+RERUNNERS = {"explore": _rerun_explore, "memory": _rerun_memory}

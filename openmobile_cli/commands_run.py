@@ -8,7 +8,9 @@ import typer
 from rich.table import Table
 
 from openmobile_cli.commands_explore import report, run_explore
+from openmobile_cli.commands_memory import print_quality, quality_rows, run_memory
 from openmobile_cli.context import console, ctx_of
+from openmobile_core.store.memory import MemoryRepo
 
 
 def register(app: typer.Typer) -> None:
@@ -20,7 +22,7 @@ def register(app: typer.Typer) -> None:
         devices: Annotated[str | None, typer.Option(help="device pool spec")] = None,
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
-        simulated phone with offline models (no emulator, no API key)."""
+        simulated phone, then build its environment memory, with offline models (no emulator, no API key)."""
         from flows.explore import resolve_apps
         from tasks.runtime import store_for
 
@@ -41,9 +43,17 @@ def register(app: typer.Typer) -> None:
             table.add_row(row["app"], str(row["sessions"]), str(row["observations"]), str(row["transitions"]),
                           str(row["distinct_elements"]), str(row["gt_states"]))
         console.print(table)
-        console.print(f"data: {settings.db_path} (DuckDB) and {settings.data_dir / 'blobs'} (screenshots)\n"
-                      f"next: `openmobile status --run {run}`; see docs/explore.md for the tables")
         report(summary, "explore")
+        console.print("\n[bold]memory[/bold]: dedup screens by pHash, annotate functionalities, embed, index")
+        memory_summary = run_memory(settings, run)
+        print_quality(quality_rows(settings, run), run)
+        repo = MemoryRepo(store)
+        console.print(f"{len(repo.screens(run))} unique screens with {len(repo.functionalities(run))} "
+                      "functionalities; purity = share of a cluster's screens that are truly the same state")
+        console.print(f"data: {settings.db_path} (DuckDB) and {settings.data_dir / 'blobs'} (screenshots)\n"
+                      f"next: `openmobile status --run {run}`, `openmobile memory report --run {run}`, "
+                      "`openmobile memory show SCREEN_ID`; docs/explore.md and docs/memory.md explain the tables")
+        report(memory_summary, "memory")
 
 
 def _models(settings) -> str:

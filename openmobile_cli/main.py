@@ -10,6 +10,8 @@ os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
 os.environ.setdefault("DO_NOT_TRACK", "1")
 os.environ.setdefault("PREFECT_LOGGING_LEVEL", "WARNING")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
+os.environ.setdefault("HF_HUB_DISABLE_PROGRESS_BARS", "1")
+os.environ.setdefault("TRANSFORMERS_VERBOSITY", "error")
 
 import json
 from pathlib import Path
@@ -21,9 +23,9 @@ import yaml
 from rich.table import Table
 from typer.core import TyperGroup
 
-from openmobile_cli.context import AppContext, console, ctx_of
+from openmobile_cli.context import AppContext, console, ctx_of, err_console
 from openmobile_core.config import redacted
-from openmobile_core.errors import ConfigError
+from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.store import Store
 from openmobile_core.store.runs import RunRepo
 
@@ -53,6 +55,14 @@ class GlobalOptionsGroup(TyperGroup):
                 rest.append(arg)
             i += 1
         return super().parse_args(ctx, hoisted + rest)
+
+    def invoke(self, ctx: click.Context) -> object:
+        try:
+            return super().invoke(ctx)
+        except OpenMobileError as exc:
+            # A known failure (a locked store, a lost device, a bad model reply) is a message, not a traceback.
+            err_console.print(f"[red]error:[/red] {exc}", highlight=False)
+            raise typer.Exit(2 if isinstance(exc, ConfigError) else 1) from None
 
 
 app = typer.Typer(
@@ -145,29 +155,28 @@ def status(
 
 
 def _register() -> None:
-    from openmobile_cli import commands_devices, commands_explore, commands_llm, commands_run, commands_sim
+    from openmobile_cli import (
+        commands_devices,
+        commands_explore,
+        commands_llm,
+        commands_memory,
+        commands_run,
+        commands_sim,
+    )
 
     commands_run.register(app)
     commands_devices.register(app)
     commands_explore.register(app)
     commands_llm.register(app)
     commands_sim.register(app)
+    commands_memory.register(app)
 
 
 _register()
 
 
 def main() -> None:
-    from openmobile_core.errors import OpenMobileError
-
-    try:
-        app()
-    except OpenMobileError as exc:
-        # A known failure (a locked store, a lost device, a bad model reply) is a message, not a traceback.
-        from openmobile_cli.context import err_console
-
-        err_console.print(f"[red]error:[/red] {exc}", highlight=False)
-        raise SystemExit(2 if isinstance(exc, ConfigError) else 1) from None
+    app()
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from openmobile_core.explore.text import RoleTextSource
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.llm.keys import resolve_api_keys
 from openmobile_core.llm.prompts.text_input import TextInputPrompt
+from openmobile_core.memory.embed import Embedder, make_embedder
 from openmobile_core.sim.apps import all_apps
 from openmobile_core.store import Store
 
@@ -23,6 +24,7 @@ _lock = threading.Lock()
 _stores: dict[Path, Store] = {}
 _pools: dict[tuple[str, int, str], DevicePool] = {}
 _clients: dict[tuple[Path, str], ModelClient] = {}
+_embedders: dict[tuple[str, int], Embedder] = {}
 
 
 def store_for(data_dir: Path | str) -> Store:
@@ -64,6 +66,17 @@ def text_source_for(settings: Settings, run_id: str | None = None, shard_id: str
     prompt = TextInputPrompt()
     return RoleTextSource(lambda request: client.run(prompt, request).text,
                           app_names={a.package: a.label for a in all_apps()})
+
+
+def embedder_for(settings: Settings) -> Embedder:
+    """One embedding model per process (loading MiniLM takes seconds; its weights stay shared)."""
+    key = (settings.memory.embedding_model, settings.memory.embedding_batch_size)
+    with _lock:
+        embedder = _embedders.get(key)
+        if embedder is None:
+            embedder = make_embedder(settings.memory.embedding_model, batch_size=settings.memory.embedding_batch_size)
+            _embedders[key] = embedder
+        return embedder
 
 
 def close_all() -> None:

@@ -1,0 +1,160 @@
+"""``openmobile memory``: build the environment memory of a run, report its quality, export and inspect it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from openmobile_cli.commands_explore import report
+from openmobile_cli.context import console, ctx_of, err_console
+from openmobile_core.config import Settings
+from openmobile_core.store.runs import RunRepo
+
+memory_app = typer.Typer(help="The global environment memory: unique screens, graph, functionalities, index.")
+
+
+def _store(settings: Settings):
+    from tasks.runtime import store_for
+
+    return store_for(settings.data_dir)
+
+
+def _require_run(settings: Settings, run: str | None) -> str:
+    runs = RunRepo(_store(settings))
+    run = run or runs.latest_run()
+    if run is None or runs.get_run(run) is None:
+        err_console.print(f"[red]error:[/red] no run {run!r} in {settings.data_dir}; explore it first")
+        raise typer.Exit(2)
+    return run
+
+
+def run_memory(settings: Settings, run: str, apps: list[str] | None = None) -> dict:
+    from flows.memory import memory_flow
+
+    with console.status(f"building memory of run {run} (dedup, annotation, embeddings, index)"):
+        return memory_flow(run=run, apps=apps, config=settings.model_dump(mode="json"))
+
+
+def quality_rows(settings: Settings, run: str) -> list[dict]:
+    by_app: dict[str, dict] = {}
+    for m in RunRepo(_store(settings)).metrics(run, stage="memory"):
+        by_app.setdefault(m["app"], {"app": m["app"]})[m["name"]] = m["value"]
+    return [by_app[a] for a in sorted(by_app)]
+
+
+def print_quality(rows: list[dict], run: str) -> None:
+    table = Table(title=f"memory of run {run}: dedup quality against the simulator's ground truth")
+    table.add_column("app", no_wrap=True)
+    for column in ("seen", "clusters", "states", "purity", "ARI"):
+        table.add_column(column, justify="right")
+    for r in rows:
+        def num(key: str, fmt: str = "{:.0f}", r: dict = r) -> str:
+            return fmt.format(r[key]) if r.get(key) is not None else ""
+
+        table.add_row(r["app"], num("observations"), num("clusters"), num("true_states"),
+                      num("purity", "{:.3f}"), num("ari", "{:.3f}"))
+    console.print(table)
+
+
+@memory_app.callback(invoke_without_command=True)
+def memory(
+    ctx: typer.Context,
+    run: Annotated[str | None, typer.Option(help="run name (default: the latest run)")] = None,
+    apps: Annotated[str | None, typer.Option(help="comma-separated packages (default: every explored app)")] = None,
+) -> None:
+    """Build the memory of a run: per app, dedup screens, annotate functionalities, embed, index."""
+    if ctx.invoked_subcommand is not None:
+        return
+    settings = ctx_of(ctx).settings()
+    run = _require_run(settings, run)
+    summary = run_memory(settings, run, [a.strip() for a in apps.split(",")] if apps else None)
+    print_quality(quality_rows(settings, run), run)
+    report(summary, "memory")
+
+
+@memory_app.command("report")
+def memory_report(
+    ctx: typer.Context,
+    run: Annotated[str | None, typer.Option(help="run name (default: the latest run)")] = None,
+    as_json: Annotated[bool, typer.Option("--json")] = False,
+) -> None:
+    """Dedup quality per app: clusters against true states, purity, adjusted Rand index."""
+    settings = ctx_of(ctx).settings()
+    run = _require_run(settings, run)
+    rows = quality_rows(settings, run)
+    if as_json:
+        typer.echo(json.dumps(rows))
+    elif not rows:
+        console.print(f"run {run} has no memory yet: run `openmobile memory --run {run}`")
+    else:
+        print_quality(rows, run)
+
+
+@memory_app.command("graph")
+def memory_graph(
+    ctx: typer.Context,
+    app: Annotated[str, typer.Option(help="app package")],
+    out: Annotated[Path, typer.Option(help="GraphML file to write")],
+    run: Annotated[str | None, typer.Option(help="run name (default: the latest run)")] = None,
+) -> None:
+    """Export one app's transition graph (unique screens, transition counts) as GraphML."""
+    from openmobile_core.memory.build import write_app_graphml
+
+    settings = ctx_of(ctx).settings()
+    run = _require_run(settings, run)
+    path = write_app_graphml(_store(settings), run, app, out)
+    console.print(f"wrote {path}")
+
+
+@memory_app.command("show")
+def memory_show(
+    ctx: typer.Context,
+    screen_id: Annotated[str, typer.Argument(help="a screens.id")],
+    as_json: Annotated[bool, typer.Option("--json")] = False,
+) -> None:
+    """A screen's full synthesis context: its functionalities, short-term and long-term memory."""
+    from openmobile_core.memory.stage import screen_context
+
+    settings = ctx_of(ctx).settings()
+    c = screen_context(_store(settings), screen_id, settings.memory)
+
+    def funcs(items) -> list[dict]:
+        return [{"type": f.type, "label": f.label, "description": f.description} for f in items]
+
+    data = {
+        "screen": {"id": c.screen.id, "app": c.screen.app, "screenshot_sha": c.screen.screenshot_sha,
+                   "members": c.screen.member_count},
+        "functionalities": funcs(c.functionalities),
+        "predecessors": [{"screen_id": n.screen_id, "screenshot_sha": n.screen.screenshot_sha,
+                          "transitions": n.transition_count, "functionalities": funcs(n.functionalities)}
+                         for n in c.short_term.predecessors],
+        "successors": [{"screen_id": n.screen_id, "screenshot_sha": n.screen.screenshot_sha,
+                        "transitions": n.transition_count, "functionalities": funcs(n.functionalities)}
+                       for n in c.short_term.successors],
+        "long_term": [{"score": round(r.score, 4), **funcs([r.functionality])[0]} for r in c.long_term],
+    }
+    if as_json:
+        typer.echo(json.dumps(data, indent=2))
+        return
+    console.print(f"[bold]screen {c.screen.id}[/bold] ({c.screen.app}, {c.screen.member_count} member(s), "
+                  f"blob {c.screen.screenshot_sha[:12]}…)")
+    for title, items in (("functionalities", data["functionalities"]),):
+        console.print(f"\n[bold]{title}[/bold]")
+        for f in items:
+            console.print(f"  [{f['type']}] {f['label']}: {f['description']}")
+    for kind in ("predecessors", "successors"):
+        console.print(f"\n[bold]{kind}[/bold] (short-term memory)")
+        for n in data[kind]:
+            console.print(f"  {n['screen_id']} ×{n['transitions']}: " +
+                          "; ".join(f["label"] for f in n["functionalities"][:8]))
+    console.print(f"\n[bold]long-term memory[/bold] ({len(data['long_term'])} related functionalities)")
+    for r in data["long_term"]:
+        console.print(f"  {r['score']:.3f} {r['label']}: {r['description']}")
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(memory_app, name="memory")

@@ -1,0 +1,79 @@
+"""One app's memory, end to end: dedup → annotate → embed → index (what a memory shard runs)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from openmobile_core.config import MemoryConfig
+from openmobile_core.errors import ModelError, StoreError
+from openmobile_core.llm.client import ModelClient
+from openmobile_core.memory.annotate import annotate_app
+from openmobile_core.memory.build import dedup_app, embed_functionalities, ensure_app_index
+from openmobile_core.memory.embed import Embedder
+from openmobile_core.memory.retrieval import Retriever, ScreenContext, load_app_memory
+from openmobile_core.sim.apps import all_apps
+from openmobile_core.store.db import Store
+from openmobile_core.store.memory import MemoryRepo
+
+
+@dataclass(frozen=True, slots=True)
+class AppMemoryResult:
+    app: str
+    observations: int
+    screens: int
+    true_states: int
+    purity: float | None
+    ari: float | None
+    annotated: int
+    annotation_failed: int
+    functionalities: int
+    embedded: int
+    index_built: bool
+
+    def as_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def app_label(package: str) -> str:
+    return next((a.label for a in all_apps() if a.package == package), package)
+
+
+def build_app_memory(store: Store, client: ModelClient, embedder: Embedder, *, run_id: str, app: str,
+                     config: MemoryConfig) -> AppMemoryResult:
+    """Every step is idempotent; a screen whose annotation failed fails the shard (after the others
+    are done) so that the shard shows as failed and a rerun retries just those screens."""
+    dedup = dedup_app(store, run_id, app, config)
+    annotation = annotate_app(store, client, run_id, app, app_label(app))
+    embedded = embed_functionalities(store, run_id, app, embedder)
+    _, built = ensure_app_index(store, run_id, app, embedder.model_name)
+    if annotation.failed:
+        first = annotation.failed[0]
+        raise ModelError(
+            f"{len(annotation.failed)} screen(s) of {app} could not be annotated (first: {first[0]}: {first[1]})",
+            transient=True,
+        )
+    q = dedup.quality
+    return AppMemoryResult(
+        app=app,
+        observations=dedup.observations,
+        screens=len(dedup.clusters),
+        true_states=q.true_states,
+        purity=q.purity,
+        ari=q.ari,
+        annotated=annotation.annotated,
+        annotation_failed=len(annotation.failed),
+        functionalities=len(MemoryRepo(store).functionalities(run_id, app)),
+        embedded=embedded,
+        index_built=built,
+    )
+
+
+def screen_context(store: Store, screen_id: str, config: MemoryConfig) -> ScreenContext:
+    """The full synthesis context of one unique screen: itself, short-term and long-term memory."""
+    screen = MemoryRepo(store).screen(screen_id)
+    if screen is None:
+        raise StoreError(f"no screen {screen_id!r} in {store.path}")
+    memory = load_app_memory(store, screen.run_id, screen.app, config.embedding_model)
+    index, _ = ensure_app_index(store, screen.run_id, screen.app, config.embedding_model)
+    return Retriever.from_config(memory, config, index).context(screen_id)

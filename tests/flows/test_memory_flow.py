@@ -1,0 +1,89 @@
+"""The memory flow on a real temporary Prefect server, after a small exploration of every app."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+
+import pytest
+from typer.testing import CliRunner
+
+from openmobile_cli.main import app
+from openmobile_core.config import Settings
+from openmobile_core.sim.apps import user_packages
+from openmobile_core.store.memory import MemoryRepo
+from openmobile_core.store.runs import RunRepo
+from tasks.runtime import close_all, store_for
+
+pytestmark = [pytest.mark.prefect, pytest.mark.slow]
+
+
+@pytest.fixture(scope="module")
+def explored(tmp_path_factory, prefect_server):
+    from flows.explore import explore_flow
+
+    data_dir = tmp_path_factory.mktemp("memory") / "data"
+    settings = Settings.model_validate({"data_dir": str(data_dir), "devices": {"spec": "sim:2"},
+                                        "orchestration": {"retries": 0, "retry_delay": 0}})
+    summary = explore_flow(run="m1", sessions_per_app=2, steps=8, config=settings.model_dump(mode="json"))
+    assert not summary["failed"]
+    yield settings
+    close_all()
+
+
+def test_memory_flow_builds_every_app_and_rerun_is_free(explored):
+    from flows.memory import memory_flow
+
+    settings = explored
+    config = settings.model_dump(mode="json")
+    summary = memory_flow(run="m1", config=config)
+    assert sorted(summary["done"]) == sorted(user_packages()) and not summary["failed"], summary
+    store = store_for(settings.data_dir)
+    repo = MemoryRepo(store)
+    screens = repo.screens("m1")
+    assert screens and all(s.annotation_status == "done" for s in screens)
+    with_funcs = {f.screen_id for f in repo.functionalities("m1")}
+    assert {s.id for s in screens} <= with_funcs  # every unique screen has functionalities
+    metrics = {(m["app"], m["name"]): m["value"] for m in RunRepo(store).metrics("m1", stage="memory")}
+    seen = sum(v for (a, n), v in metrics.items() if n == "observations")
+    pure = sum(metrics[(a, "purity")] * v for (a, n), v in metrics.items() if n == "observations")
+    assert pure / seen >= 0.95
+    assert all(metrics[(a, "clusters")] >= metrics[(a, "true_states")] * 0.5 for a in user_packages())
+    calls_before = store.count("llm_calls")
+    counts_before = store.table_counts()
+    again = memory_flow(run="m1", config=config)
+    assert not again["failed"]
+    assert store.count("llm_calls") == calls_before  # no model call for annotated screens
+    assert store.table_counts() == counts_before  # and no new rows anywhere
+
+
+def test_memory_cli_report_graph_show(explored, tmp_path):
+    from flows.memory import memory_flow
+
+    settings = explored
+    memory_flow(run="m1", config=settings.model_dump(mode="json"))
+    close_all()
+    runner = CliRunner()
+    base = ["--data-dir", str(settings.data_dir)]
+    result = runner.invoke(app, [*base, "memory", "report", "--run", "m1", "--json"])
+    assert result.exit_code == 0, result.output
+    rows = json.loads(result.output)
+    assert {r["app"] for r in rows} == set(user_packages()) and all(0 <= r["purity"] <= 1 for r in rows)
+    out = tmp_path / "settings.graphml"
+    result = runner.invoke(app, [*base, "memory", "graph", "--run", "m1", "--app", "com.android.settings",
+                                 "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    ns = {"g": "http://graphml.graphdrawing.org/xmlns"}
+    root = ET.parse(out).getroot()
+    assert root.findall(".//g:node", ns) and root.findall(".//g:edge", ns)
+    store = store_for(settings.data_dir)
+    screen = MemoryRepo(store).screens("m1", "com.android.settings")[0]
+    close_all()
+    result = runner.invoke(app, [*base, "memory", "show", screen.id, "--json"])
+    assert result.exit_code == 0, result.output
+    context = json.loads(result.output)
+    assert context["screen"]["id"] == screen.id and context["functionalities"]
+    assert len(context["long_term"]) <= 30 and len(context["successors"]) <= 3
+    assert len(context["predecessors"]) <= 1
+    result = runner.invoke(app, [*base, "memory", "show", "scr_nope"])
+    assert result.exit_code == 1 and "no screen" in result.output

@@ -18,7 +18,9 @@ STAGE = "memory"
 
 
 @flow(name="memory", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
-def memory_flow(run: str, apps: list[str] | None = None, config: dict[str, Any] | None = None) -> dict[str, Any]:
+def memory_flow(
+    run: str, apps: list[str] | None = None, config: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """Build the global environment memory of ``run`` for ``apps`` (default: every explored app).
 
     Every step is idempotent, so the flow always runs every shard: a rerun re-reads cached hashes,
@@ -31,25 +33,37 @@ def memory_flow(run: str, apps: list[str] | None = None, config: dict[str, Any] 
     if runs.get_run(run) is None:
         raise ValueError(f"no run {run!r} in {settings.data_dir}: explore it first")
     targets = apps or MemoryRepo(store).apps(run)
-    print(f"memory run {run}: {len(targets)} app(s); annotator {settings.models.annotator.model}, "
-          f"embeddings {settings.memory.embedding_model}")
+    print(
+        f"memory run {run}: {len(targets)} app(s); annotator {settings.models.annotator.model}, "
+        f"embeddings {settings.memory.embedding_model}"
+    )
     futures = {}
     for app in targets:
         shard = runs.ensure_shard(run, STAGE, app, params={})
         futures[app] = memory_app_task.with_options(
             retries=settings.orchestration.retries,
-            retry_delay_seconds=[settings.orchestration.retry_delay * 2**i
-                                 for i in range(max(1, settings.orchestration.retries))],
+            retry_delay_seconds=[
+                settings.orchestration.retry_delay * 2**i
+                for i in range(max(1, settings.orchestration.retries))
+            ],
         ).submit(run, app, shard, settings)
     summary = collect(STAGE, run, futures, [])
     rows = []
     for app in targets:
         r = summary.done.get(app, {})
-        rows.append({"app": app, "status": "failed" if app in summary.failed else "done",
-                     "observations": r.get("observations", ""), "screens (clusters)": r.get("screens", ""),
-                     "true states": r.get("true_states", ""), "purity": _fmt(r.get("purity")),
-                     "ARI": _fmt(r.get("ari")), "functionalities": r.get("functionalities", ""),
-                     "failures": summary.failed.get(app, "")[:200]})
+        rows.append(
+            {
+                "app": app,
+                "status": "failed" if app in summary.failed else "done",
+                "observations": r.get("observations", ""),
+                "screens (clusters)": r.get("screens", ""),
+                "true states": r.get("true_states", ""),
+                "purity": _fmt(r.get("purity")),
+                "ARI": _fmt(r.get("ari")),
+                "functionalities": r.get("functionalities", ""),
+                "failures": summary.failed.get(app, "")[:200],
+            }
+        )
     publish_table(STAGE, run, rows)
     return summary.as_dict()
 

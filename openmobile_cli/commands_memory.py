@@ -52,11 +52,18 @@ def print_quality(rows: list[dict], run: str) -> None:
     for column in ("seen", "clusters", "states", "purity", "ARI"):
         table.add_column(column, justify="right")
     for r in rows:
+
         def num(key: str, fmt: str = "{:.0f}", r: dict = r) -> str:
             return fmt.format(r[key]) if r.get(key) is not None else ""
 
-        table.add_row(r["app"], num("observations"), num("clusters"), num("true_states"),
-                      num("purity", "{:.3f}"), num("ari", "{:.3f}"))
+        table.add_row(
+            r["app"],
+            num("observations"),
+            num("clusters"),
+            num("true_states"),
+            num("purity", "{:.3f}"),
+            num("ari", "{:.3f}"),
+        )
     console.print(table)
 
 
@@ -64,7 +71,9 @@ def print_quality(rows: list[dict], run: str) -> None:
 def memory(
     ctx: typer.Context,
     run: Annotated[str | None, typer.Option(help="run name (default: the latest run)")] = None,
-    apps: Annotated[str | None, typer.Option(help="comma-separated packages (default: every explored app)")] = None,
+    apps: Annotated[
+        str | None, typer.Option(help="comma-separated packages (default: every explored app)")
+    ] = None,
 ) -> None:
     """Build the memory of a run: per app, dedup screens, annotate functionalities, embed, index."""
     if ctx.invoked_subcommand is not None:
@@ -126,22 +135,40 @@ def memory_show(
         return [{"type": f.type, "label": f.label, "description": f.description} for f in items]
 
     data = {
-        "screen": {"id": c.screen.id, "app": c.screen.app, "screenshot_sha": c.screen.screenshot_sha,
-                   "members": c.screen.member_count},
+        "screen": {
+            "id": c.screen.id,
+            "app": c.screen.app,
+            "screenshot_sha": c.screen.screenshot_sha,
+            "members": c.screen.member_count,
+        },
         "functionalities": funcs(c.functionalities),
-        "predecessors": [{"screen_id": n.screen_id, "screenshot_sha": n.screen.screenshot_sha,
-                          "transitions": n.transition_count, "functionalities": funcs(n.functionalities)}
-                         for n in c.short_term.predecessors],
-        "successors": [{"screen_id": n.screen_id, "screenshot_sha": n.screen.screenshot_sha,
-                        "transitions": n.transition_count, "functionalities": funcs(n.functionalities)}
-                       for n in c.short_term.successors],
+        "predecessors": [
+            {
+                "screen_id": n.screen_id,
+                "screenshot_sha": n.screen.screenshot_sha,
+                "transitions": n.transition_count,
+                "functionalities": funcs(n.functionalities),
+            }
+            for n in c.short_term.predecessors
+        ],
+        "successors": [
+            {
+                "screen_id": n.screen_id,
+                "screenshot_sha": n.screen.screenshot_sha,
+                "transitions": n.transition_count,
+                "functionalities": funcs(n.functionalities),
+            }
+            for n in c.short_term.successors
+        ],
         "long_term": [{"score": round(r.score, 4), **funcs([r.functionality])[0]} for r in c.long_term],
     }
     if as_json:
         typer.echo(json.dumps(data, indent=2))
         return
-    console.print(f"[bold]screen {c.screen.id}[/bold] ({c.screen.app}, {c.screen.member_count} member(s), "
-                  f"blob {c.screen.screenshot_sha[:12]}…)")
+    console.print(
+        f"[bold]screen {c.screen.id}[/bold] ({c.screen.app}, {c.screen.member_count} member(s), "
+        f"blob {c.screen.screenshot_sha[:12]}…)"
+    )
     for title, items in (("functionalities", data["functionalities"]),):
         console.print(f"\n[bold]{title}[/bold]")
         for f in items:
@@ -149,8 +176,10 @@ def memory_show(
     for kind in ("predecessors", "successors"):
         console.print(f"\n[bold]{kind}[/bold] (short-term memory)")
         for n in data[kind]:
-            console.print(f"  {n['screen_id']} ×{n['transitions']}: " +
-                          "; ".join(f["label"] for f in n["functionalities"][:8]))
+            console.print(
+                f"  {n['screen_id']} ×{n['transitions']}: "
+                + "; ".join(f["label"] for f in n["functionalities"][:8])
+            )
     console.print(f"\n[bold]long-term memory[/bold] ({len(data['long_term'])} related functionalities)")
     for r in data["long_term"]:
         console.print(f"  {r['score']:.3f} {r['label']}: {r['description']}")

@@ -28,9 +28,11 @@ def register(app: typer.Typer) -> None:
 
         settings = ctx_of(ctx).settings(**{"devices.spec": devices})
         apps = resolve_apps("all")
-        console.print(f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(apps)} apps × "
-                      f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
-                      f"(models: {_models(settings)})")
+        console.print(
+            f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(apps)} apps × "
+            f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
+            f"(models: {_models(settings)})"
+        )
         summary = run_explore(settings, run, apps, sessions)
         store = store_for(settings.data_dir)
         from openmobile_core.store.exploration import ExplorationRepo
@@ -40,19 +42,29 @@ def register(app: typer.Typer) -> None:
         for column in ("sessions", "screens seen", "transitions", "distinct elements", "true states"):
             table.add_column(column)
         for row in ExplorationRepo(store).app_summary(run):
-            table.add_row(row["app"], str(row["sessions"]), str(row["observations"]), str(row["transitions"]),
-                          str(row["distinct_elements"]), str(row["gt_states"]))
+            table.add_row(
+                row["app"],
+                str(row["sessions"]),
+                str(row["observations"]),
+                str(row["transitions"]),
+                str(row["distinct_elements"]),
+                str(row["gt_states"]),
+            )
         console.print(table)
         report(summary, "explore")
         console.print("\n[bold]memory[/bold]: dedup screens by pHash, annotate functionalities, embed, index")
         memory_summary = run_memory(settings, run)
         print_quality(quality_rows(settings, run), run)
         repo = MemoryRepo(store)
-        console.print(f"{len(repo.screens(run))} unique screens with {len(repo.functionalities(run))} "
-                      "functionalities; purity = share of a cluster's screens that are truly the same state")
-        console.print(f"data: {settings.db_path} (DuckDB) and {settings.data_dir / 'blobs'} (screenshots)\n"
-                      f"next: `openmobile status --run {run}`, `openmobile memory report --run {run}`, "
-                      "`openmobile memory show SCREEN_ID`; docs/explore.md and docs/memory.md explain the tables")
+        console.print(
+            f"{len(repo.screens(run))} unique screens with {len(repo.functionalities(run))} "
+            "functionalities; purity = share of a cluster's screens that are truly the same state"
+        )
+        console.print(
+            f"data: {settings.db_path} (DuckDB) and {settings.data_dir / 'blobs'} (screenshots)\n"
+            f"next: `openmobile status --run {run}`, `openmobile memory report --run {run}`, "
+            "`openmobile memory show SCREEN_ID`; docs/explore.md and docs/memory.md explain the tables"
+        )
         report(memory_summary, "memory")
 
 

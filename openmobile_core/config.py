@@ -120,7 +120,12 @@ class MemoryConfig(_Section):
     similarity_threshold: float = Field(default=0.95, gt=0, le=1)
     per_app: bool = True
     mask_status_bar: bool = False
-    embedding_model: str = "all-MiniLM-L6-v2"
+    embedding_model: str = Field(
+        default="all-MiniLM-L6-v2",
+        description="sentence-transformers name or path, or 'litellm:<model>' for a litellm embedding model",
+    )
+    embedding_api_base: str | None = None
+    embedding_api_key_env: str | None = Field(default=None, description="env var holding the embedding key")
     embedding_batch_size: int = Field(default=64, ge=1)
     diversity_threshold: float = Field(default=0.8, gt=0, le=1)
     long_term_k: int = Field(default=30, ge=0)

@@ -12,11 +12,13 @@ from pathlib import Path
 
 from openmobile_core.config import DevicesConfig, Settings
 from openmobile_core.device.pool import DevicePool
+from openmobile_core.errors import ConfigError
 from openmobile_core.explore.text import RoleTextSource
 from openmobile_core.llm.client import ModelClient
-from openmobile_core.llm.keys import resolve_api_keys
+from openmobile_core.llm.embeddings import litellm_embed_fn
+from openmobile_core.llm.keys import ApiKey, resolve_api_keys
 from openmobile_core.llm.prompts.text_input import TextInputPrompt
-from openmobile_core.memory.embed import Embedder, make_embedder
+from openmobile_core.memory.embed import LITELLM_PREFIX, Embedder, make_embedder
 from openmobile_core.sim.apps import all_apps
 from openmobile_core.store import Store
 
@@ -55,17 +57,24 @@ def client_for(settings: Settings) -> ModelClient:
     with _lock:
         client = _clients.get(key)
         if client is None:
-            client = ModelClient(settings.models, store=store, api_keys=resolve_api_keys(settings.models, os.environ),
-                                 seed=settings.seed)
+            client = ModelClient(
+                settings.models,
+                store=store,
+                api_keys=resolve_api_keys(settings.models, os.environ),
+                seed=settings.seed,
+            )
             _clients[key] = client
         return client
 
 
-def text_source_for(settings: Settings, run_id: str | None = None, shard_id: str | None = None) -> RoleTextSource:
+def text_source_for(
+    settings: Settings, run_id: str | None = None, shard_id: str | None = None
+) -> RoleTextSource:
     client = client_for(settings).bind(run_id=run_id, shard_id=shard_id)
     prompt = TextInputPrompt()
-    return RoleTextSource(lambda request: client.run(prompt, request).text,
-                          app_names={a.package: a.label for a in all_apps()})
+    return RoleTextSource(
+        lambda request: client.run(prompt, request).text, app_names={a.package: a.label for a in all_apps()}
+    )
 
 
 def embedder_for(settings: Settings) -> Embedder:
@@ -74,9 +83,30 @@ def embedder_for(settings: Settings) -> Embedder:
     with _lock:
         embedder = _embedders.get(key)
         if embedder is None:
-            embedder = make_embedder(settings.memory.embedding_model, batch_size=settings.memory.embedding_batch_size)
+            embedder = make_embedder(
+                settings.memory.embedding_model,
+                batch_size=settings.memory.embedding_batch_size,
+                litellm_embed=_litellm_embed(settings),
+            )
             _embedders[key] = embedder
         return embedder
+
+
+def _litellm_embed(settings: Settings):
+    memory = settings.memory
+    if not memory.embedding_model.startswith(LITELLM_PREFIX):
+        return None
+    key = None
+    if memory.embedding_api_key_env:
+        value = os.environ.get(memory.embedding_api_key_env, "").strip()
+        if not value:
+            raise ConfigError(
+                f"memory.embedding_api_key_env names {memory.embedding_api_key_env}, which is not set"
+            )
+        key = ApiKey(memory.embedding_api_key_env, value)
+    return litellm_embed_fn(
+        memory.embedding_model[len(LITELLM_PREFIX) :], api_base=memory.embedding_api_base, api_key=key
+    )
 
 
 def close_all() -> None:

@@ -39,8 +39,9 @@ def app_label(package: str) -> str:
     return next((a.label for a in all_apps() if a.package == package), package)
 
 
-def build_app_memory(store: Store, client: ModelClient, embedder: Embedder, *, run_id: str, app: str,
-                     config: MemoryConfig) -> AppMemoryResult:
+def build_app_memory(
+    store: Store, client: ModelClient, embedder: Embedder, *, run_id: str, app: str, config: MemoryConfig
+) -> AppMemoryResult:
     """Every step is idempotent; a screen whose annotation failed fails the shard (after the others
     are done) so that the shard shows as failed and a rerun retries just those screens."""
     dedup = dedup_app(store, run_id, app, config)

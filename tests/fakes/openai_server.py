@@ -215,6 +215,9 @@ class FakeOpenAIServer:
                 request = RecordedRequest(self.path, dict(self.headers.items()), body, time.monotonic())
                 with server._lock:
                     server.requests.append(request)
+                if self.path.rstrip("/").endswith("/embeddings"):
+                    self._send(Reply(body=json.dumps(_embeddings(body))), body)
+                    return
                 if not self.path.rstrip("/").endswith("/chat/completions"):
                     self._send(Reply(status=404, body=_error_body("no such route", 404)), body)
                     return
@@ -248,6 +251,18 @@ class FakeOpenAIServer:
                     pass  # the client gave up (a timeout test); nothing to answer
 
         return Handler
+
+
+def _embeddings(body: dict[str, Any]) -> dict[str, Any]:
+    """Deterministic 16-dim vectors from each text's sha256, so equal texts get equal vectors."""
+    texts = body.get("input") or []
+    texts = [texts] if isinstance(texts, str) else texts
+    data = []
+    for i, text in enumerate(texts):
+        digest = hashlib.sha256(str(text).encode()).digest()
+        data.append({"object": "embedding", "index": i, "embedding": [b / 255 - 0.5 for b in digest[:16]]})
+    return {"object": "list", "data": data, "model": body.get("model", "fake"),
+            "usage": {"prompt_tokens": len(texts), "total_tokens": len(texts)}}
 
 
 def _error_body(message: str, status: int) -> str:

@@ -23,8 +23,13 @@ def explored(tmp_path_factory, prefect_server):
     from flows.explore import explore_flow
 
     data_dir = tmp_path_factory.mktemp("memory") / "data"
-    settings = Settings.model_validate({"data_dir": str(data_dir), "devices": {"spec": "sim:2"},
-                                        "orchestration": {"retries": 0, "retry_delay": 0}})
+    settings = Settings.model_validate(
+        {
+            "data_dir": str(data_dir),
+            "devices": {"spec": "sim:2"},
+            "orchestration": {"retries": 0, "retry_delay": 0},
+        }
+    )
     summary = explore_flow(run="m1", sessions_per_app=2, steps=8, config=settings.model_dump(mode="json"))
     assert not summary["failed"]
     yield settings
@@ -70,8 +75,9 @@ def test_memory_cli_report_graph_show(explored, tmp_path):
     rows = json.loads(result.output)
     assert {r["app"] for r in rows} == set(user_packages()) and all(0 <= r["purity"] <= 1 for r in rows)
     out = tmp_path / "settings.graphml"
-    result = runner.invoke(app, [*base, "memory", "graph", "--run", "m1", "--app", "com.android.settings",
-                                 "--out", str(out)])
+    result = runner.invoke(
+        app, [*base, "memory", "graph", "--run", "m1", "--app", "com.android.settings", "--out", str(out)]
+    )
     assert result.exit_code == 0, result.output
     ns = {"g": "http://graphml.graphdrawing.org/xmlns"}
     root = ET.parse(out).getroot()

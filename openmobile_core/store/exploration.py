@@ -41,7 +41,13 @@ class ExplorationRepo:
             self.store.upsert("observations", record.observations, cur=cur)
             self.store.upsert("transitions", record.transitions, cur=cur)
             if record.blacklist:
-                self.store.upsert("blacklist", record.blacklist, cur=cur)
+                # hits: how many sessions found this element did nothing (a rerun of a written session
+                # never happens: done sessions are skipped).
+                cur.executemany(
+                    "INSERT INTO blacklist (id, run_id, app, signature, label, hits) VALUES (?, ?, ?, ?, ?, 1) "
+                    "ON CONFLICT (id) DO UPDATE SET hits = blacklist.hits + 1",
+                    [[b["id"], b["run_id"], b["app"], b["signature"], b["label"]] for b in record.blacklist],
+                )
             # The session row goes last: its presence marks the session complete for resume.
             self.store.upsert("sessions", [record.session], cur=cur)
 

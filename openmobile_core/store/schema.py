@@ -186,6 +186,18 @@ MIGRATIONS: list[tuple[int, str, list[str]]] = [
             "CREATE INDEX idx_tr_run_app ON transitions(run_id, app)",
         ],
     ),
+    (
+        4,
+        "observations: drop the unused phash column (hashes live in observation_phashes, per spec)",
+        [
+            # DuckDB cannot alter a table that has indexes: drop them around the change.
+            "DROP INDEX idx_obs_session",
+            "DROP INDEX idx_obs_run_app",
+            "ALTER TABLE observations DROP COLUMN phash",
+            "CREATE INDEX idx_obs_session ON observations(session_id)",
+            "CREATE INDEX idx_obs_run_app ON observations(run_id, app)",
+        ],
+    ),
 ]
 
 LATEST_VERSION = MIGRATIONS[-1][0]

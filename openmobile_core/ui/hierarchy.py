@@ -84,10 +84,6 @@ def _to_element(node: ET.Element, depth: int, path: str) -> UIElement:
     )
 
 
-def interactable(elements: Iterable[UIElement]) -> list[UIElement]:
-    return [e for e in elements if e.is_interactable]
-
-
 def topmost_at(elements: Iterable[UIElement], x: int, y: int) -> UIElement | None:
     """The last interactable element in document order whose bounds hold the point (drawn on top)."""
     hit = None

@@ -107,6 +107,8 @@ def test_disconnect_mid_session_writes_nothing_and_resume_completes(data_dir):
         result = explore_app(store, healthy, run_id="r1", app=SETTINGS, session_indices=range(6), run_seed=1,
                              cfg=cfg, text=TEXT)
         assert result.sessions_skipped == len(done)
+        hits = store.cursor().execute("SELECT max(hits) FROM blacklist").fetchone()[0]
+        assert hits is not None and hits > 1  # several sessions found the same dead element
         assert repo.done_sessions("r1", SETTINGS) == set(range(6))
         before = store.table_counts()
         explore_app(store, healthy, run_id="r1", app=SETTINGS, session_indices=range(6), run_seed=1, cfg=cfg,

@@ -10,7 +10,7 @@ from openmobile_core.config import SimConfig
 from openmobile_core.device.base import Device
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.errors import DeviceDisconnectedError, HierarchyParseError
-from openmobile_core.sim.apps import all_apps, user_packages
+from openmobile_core.sim.apps import user_packages
 from openmobile_core.sim.catalog import catalog, template_ids, template_of
 from openmobile_core.sim.phone import LAUNCHER, Phone
 from openmobile_core.sim.walk import random_walk
@@ -84,11 +84,19 @@ def test_revisit_gives_same_state_id_and_templates_never_share():
     assert phone.frame().state_id == first
     _tap_text(phone, "Display")
     assert phone.frame().state_id == display != first
-    ids_by_template: dict[str, str] = {}
-    for app in all_apps():
-        for screen in app.screens.values():
-            ids_by_template[screen.template_id] = screen.template_id
-    assert len(set(ids_by_template.values())) == len(ids_by_template)
+    # Over walks in every app, each state id belongs to exactly one template, and it names it.
+    template_of_state: dict[str, set[str]] = {}
+    for package in user_packages():
+        walker = Phone(seed=1)
+        rng = random.Random(f"states:{package}")
+        walker.launch(package)
+        for _ in range(150):
+            frame = walker.frame()
+            template_of_state.setdefault(frame.state_id, set()).add(frame.screen.template_id)
+            random_walk(walker, package, 1, rng)
+    assert len(template_of_state) > 40
+    for state, templates in template_of_state.items():
+        assert templates == {template_of(state)}, (state, templates)
 
 
 def test_toggle_changes_state_and_pixels():

@@ -14,6 +14,7 @@ from openmobile_core.config import ROLES
 from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.llm import ModelClient, resolve_api_keys
 from openmobile_core.llm.prompts.ping import PING, PingInput
+from openmobile_core.llm.retry import RetryPolicy
 from openmobile_core.store import Store
 from openmobile_core.store.llm_calls import CostRow, LlmCallRepo
 
@@ -59,7 +60,7 @@ def register(app: typer.Typer) -> None:
         except ConfigError as exc:
             raise fail(exc, 2) from None
         # No store: a check must work while a flow holds the database, and it caches nothing.
-        client = ModelClient(settings.models, api_keys=keys)
+        client = ModelClient(settings.models, api_keys=keys, retry=RetryPolicy(**settings.models.retry.model_dump()))
         try:
             result = client.run_detailed(PING, PingInput(), role=role, use_cache=False)
         except OpenMobileError as exc:

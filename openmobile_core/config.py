@@ -53,7 +53,19 @@ class ModelConfig(_Section):
         return self.model == OFFLINE
 
 
+class RetryConfig(_Section):
+    """Backoff between retries of a model call (the number of retries is each role's ``max_retries``):
+    ``base_delay · 2^(n-1)`` seconds capped at ``max_delay``, jittered; a Retry-After header wins,
+    up to ``max_retry_after``."""
+
+    base_delay: float = Field(default=1.0, ge=0)
+    max_delay: float = Field(default=60.0, ge=0)
+    jitter: float = Field(default=0.5, ge=0, le=1)
+    max_retry_after: float = Field(default=120.0, ge=0)
+
+
 class ModelsConfig(_Section):
+    retry: RetryConfig = RetryConfig()
     annotator: ModelConfig = ModelConfig()
     generator: ModelConfig = ModelConfig()
     judge: ModelConfig = ModelConfig()

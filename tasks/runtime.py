@@ -18,6 +18,7 @@ from openmobile_core.llm.client import ModelClient
 from openmobile_core.llm.embeddings import litellm_embed_fn
 from openmobile_core.llm.keys import ApiKey, resolve_api_keys
 from openmobile_core.llm.prompts.text_input import TextInputPrompt
+from openmobile_core.llm.retry import RetryPolicy
 from openmobile_core.memory.embed import LITELLM_PREFIX, Embedder, make_embedder
 from openmobile_core.sim.apps import all_apps
 from openmobile_core.store import Store
@@ -61,6 +62,7 @@ def client_for(settings: Settings) -> ModelClient:
                 settings.models,
                 store=store,
                 api_keys=resolve_api_keys(settings.models, os.environ),
+                retry=RetryPolicy(**settings.models.retry.model_dump()),
                 seed=settings.seed,
             )
             _clients[key] = client

@@ -175,8 +175,12 @@ class OrchestrationConfig(_Section):
 
     retries: int = Field(default=2, ge=0, le=10)
     retry_delay: float = Field(default=2.0, ge=0)
-    max_workers: int = Field(default=16, ge=1)
     lease_timeout: float = Field(default=600.0, gt=0)
+    global_concurrency: bool = Field(
+        default=False,
+        description="also hold a slot of the Prefect global concurrency limit named after the device pool "
+        "(create it first: prefect gcl create devices-<spec> --limit N) for runs that span processes",
+    )
 
 
 class Settings(BaseSettings):

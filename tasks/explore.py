@@ -9,27 +9,26 @@ from prefect.cache_policies import NO_CACHE
 
 from openmobile_core.config import Settings
 from openmobile_core.explore.shard import explore_app
+from tasks.devices import leased_device
 from tasks.retry import retry_if_transient
-from tasks.runtime import pool_for, store_for, text_source_for
+from tasks.runtime import store_for, text_source_for
 from tasks.shards import shard_attempt
 
 
 @task(name="explore-app", cache_policy=NO_CACHE, retry_condition_fn=retry_if_transient, task_run_name="explore:{app}")
 def explore_app_task(run_id: str, app: str, shard_id: str, sessions: int, settings: Settings) -> dict:
     store = store_for(settings.data_dir)
-    with shard_attempt(store, shard_id):
-        pool = pool_for(settings.devices, settings.seed)
-        with pool.lease(timeout=settings.orchestration.lease_timeout) as device:
-            result = explore_app(
-                store,
-                device,
-                run_id=run_id,
-                app=app,
-                session_indices=range(sessions),
-                run_seed=settings.seed,
-                cfg=settings.explore,
-                text=text_source_for(settings, run_id, shard_id),
-                stable_timeout=settings.devices.stable_timeout,
-                shard_id=shard_id,
-            )
+    with shard_attempt(store, shard_id), leased_device(settings) as device:
+        result = explore_app(
+            store,
+            device,
+            run_id=run_id,
+            app=app,
+            session_indices=range(sessions),
+            run_seed=settings.seed,
+            cfg=settings.explore,
+            text=text_source_for(settings, run_id, shard_id),
+            stable_timeout=settings.devices.stable_timeout,
+            shard_id=shard_id,
+        )
     return asdict(result)

@@ -106,3 +106,26 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
     store = store_for(data_dir)
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary("r1")}
     assert all(stats[a]["sessions"] == 3 and stats[a]["transitions"] == 15 for a in APPS)
+
+
+def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir):
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.actions import GlobalConcurrencyLimitCreate
+
+    from flows.explore import explore_flow
+
+    settings = _settings(data_dir, devices={"spec": "sim:2"},
+                         orchestration={"retries": 0, "retry_delay": 0, "global_concurrency": True})
+    config = settings.model_dump(mode="json")
+    # strict: without the limit on the server the shard fails loudly instead of running unbounded.
+    summary = explore_flow(run="gcl", apps=APPS[:1], sessions_per_app=1, steps=2, config=config)
+    assert list(summary["failed"]) == APPS[:1] and not summary["done"]
+    assert "devices-sim-2" in summary["failed"][APPS[0]]
+
+    async def create() -> None:
+        async with get_client() as client:
+            await client.create_global_concurrency_limit(GlobalConcurrencyLimitCreate(name="devices-sim-2", limit=2))
+
+    asyncio.run(create())
+    summary = explore_flow(run="gcl", apps=APPS[:2], sessions_per_app=1, steps=2, config=config)
+    assert sorted(summary["done"]) == sorted(APPS[:2]) and not summary["failed"], summary

@@ -50,7 +50,7 @@ class SimDevice:
             raise DeviceDisconnectedError(f"{self.serial}: device disconnected during {name} (injected)")
 
     def _after_input(self) -> None:
-        package = self.phone.s.foreground
+        package = self.phone.foreground_package()
         if package in (LAUNCHER, SYSTEM):
             return
         if self.config.crash_rate and self._faults.random() < self.config.crash_rate:

@@ -134,8 +134,7 @@ class SimAndroid:
 
     def running_packages(self) -> list[str]:
         running = {LAUNCHER, SYSTEM}
-        running.update(p for p, stack in self.phone.s.stacks.items() if stack)
-        running.add(self.phone.s.foreground)
+        running.update(self.phone.running_packages())
         return sorted(running)
 
     def pid_of(self, package: str) -> int:
@@ -235,7 +234,7 @@ class SimAndroid:
             if target is None:
                 self.app_copies[dst] = (saved_package, state)
                 return True
-            self.phone.s.apps[target] = pickle.loads(state)
+            self.phone.set_app_state(target, pickle.loads(state))
             self.phone.stop(target)  # restored data: a closed app (resets force-stop it anyway)
             self._mkdirs(dst)
             return True

@@ -227,18 +227,18 @@ def _inject(dev: SimAndroid, action: int, x: Any, y: Any, meta: int = 0) -> bool
 
 def _set_clipboard(dev: SimAndroid, label: Any, text: Any = None) -> None:
     with dev.lock:
-        dev.phone.s.clipboard = "" if text is None else str(text)
+        dev.phone.set_clipboard("" if text is None else str(text))
 
 
 def _get_clipboard(dev: SimAndroid) -> str:
     with dev.lock:
-        return dev.phone.s.clipboard
+        return dev.phone.clipboard()
 
 
 def _paste(dev: SimAndroid) -> None:
     with dev.lock:
-        if dev.phone.s.clipboard:
-            dev.phone.type_text(dev.phone.s.clipboard)
+        if dev.phone.clipboard():
+            dev.phone.type_text(dev.phone.clipboard())
 
 
 def _clear_input(dev: SimAndroid) -> None:

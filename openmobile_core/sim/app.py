@@ -134,6 +134,10 @@ class Ctx:
     def set_arg(self, name: str, value: Any) -> None:
         self.entry.args[name] = value
 
+    def focus(self, key: str | None) -> None:
+        """Put the cursor in this screen's text field ``key`` (the keyboard comes up); None hides it."""
+        self.entry.focus = key
+
     def f(self, local: str) -> str:
         """The full functionality id for a local name declared on this screen (checked)."""
         full = f"{self.app.key}.{self.screen.id}.{local}"
@@ -154,6 +158,35 @@ class Ctx:
 
     def pop_to(self, screen: str) -> None:
         self.phone.pop_to(self.app.package, screen)
+
+    def pop_while(self, test: Callable[[Entry], bool], *, keep: int = 1) -> None:
+        """Pop screens while the top one passes ``test``, always leaving ``keep`` on the stack."""
+        while len(stack := self.phone.entries(self.app.package)) > keep and test(stack[-1]):
+            self.pop()
+
+    def push_focused(self, screen: str, key: str, **args: Any) -> None:
+        """Push ``screen`` with its text field ``key`` focused (the keyboard comes up, as on Android)."""
+        self.push(screen, **args)
+        top = self.top()
+        if top is not None:
+            top.focus = key
+
+    # the back stack --------------------------------------------------------------------------------
+    def top(self) -> Entry | None:
+        """The entry now on top of this app's back stack (after a ``pop``: the screen that was under)."""
+        return self.phone.top_entry(self.app.package)
+
+    def entry_below(self) -> Entry | None:
+        """The stack entry under this screen's: the form a picker or choice dialog writes into."""
+        stack = self.phone.entries(self.app.package)
+        i = next((i for i, e in enumerate(stack) if e is self.entry), 0)
+        return stack[i - 1] if i > 0 else None
+
+    def set_below(self, name: str, value: Any) -> None:
+        """Set the argument ``name`` of the entry under this screen's (a picker filling in its form)."""
+        below = self.entry_below()
+        if below is not None:
+            below.args[name] = value
 
     def back(self) -> Callable[[], None]:
         """A handler that pops this screen (for 'Navigate up' and Cancel buttons)."""

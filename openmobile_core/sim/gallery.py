@@ -28,7 +28,6 @@ from typing import Any
 from openmobile_core.sim.app import App, ScreenDef
 from openmobile_core.sim.apps import all_apps
 from openmobile_core.sim.phone import LAUNCHER, SYSTEM, Phone
-from openmobile_core.sim.views import Entry
 
 _ARG_RE = re.compile(r"""(?:\.arg\(|\bargs\.get\(|\bargs\[)\s*["'](\w+)["']""")
 _ALIAS_RE = re.compile(r"\b(\w+)\s*=\s*\w+\.entry\.args\b")
@@ -104,7 +103,7 @@ class _RecordingPhone(Phone):
 
     def push(self, package: str, screen: str, **args: Any) -> None:
         super().push(package, screen, **args)
-        stack = [(e.screen, copy.deepcopy(e.args)) for e in self.s.stacks[package]]
+        stack = [(e.screen, copy.deepcopy(e.args)) for e in self.entries(package)]
         seen = self.pushed.setdefault((package, screen), [])
         if len(seen) < 3 and stack not in seen:
             seen.append(stack)
@@ -152,7 +151,7 @@ def _explore(phone: _RecordingPhone, fresh: bytes, package: str, rng: random.Ran
 
 def _render_one(phone: _RecordingPhone, fresh: bytes, app: App, screen: ScreenDef, out: Path) -> GalleryEntry:
     phone.restore(fresh)
-    state = phone.app_state(app.package) if app.package in phone.s.apps else None
+    state = phone.app_state(app.package) if app.package in phone.apps else None
     recorded = phone.pushed.get((app.package, screen.id), [])
     errors: list[str] = []
     empty: list[Stack] = []
@@ -207,10 +206,7 @@ def _show(phone: Phone, app: App, screen: ScreenDef, stack: Stack) -> tuple[str,
         if screen.id in ("crash", "anr"):
             getattr(phone, screen.id)(host)  # as the fault injector raises them
         else:
-            args = {"app": phone.apps[host].label, "package": host, **stack[-1][1]}
-            phone.s.system_dialog = Entry(screen.id, args)
-            phone.s.system_dialog_app = host
-            phone._dirty()  # recompose with the dialog on top
+            phone.show_system_dialog(screen.id, host, stack[-1][1])
     else:
         phone.launch(app.package)
         for i, (screen_id, args) in enumerate(stack):
@@ -226,11 +222,10 @@ def _show(phone: Phone, app: App, screen: ScreenDef, stack: Stack) -> tuple[str,
 
 
 def _arg_names(screen: ScreenDef) -> list[str]:
-    """Argument names a template reads: ``c.arg("x")``, ``args["x"]``, ``a.get("x")`` with ``a = c.entry.args``."""
+    """Argument names a template reads: ``c.arg("x")``, ``args["x"]``, ``a.get("x")`` with ``a = c.entry.args``,
+    in its build and state key and in the functions they reach (see ``_reached``)."""
     names: list[str] = []
-    for fn in (screen.build, screen.state_key):
-        if fn is None:
-            continue
+    for fn in _reached([screen.build, screen.state_key]):
         try:
             source = inspect.getsource(fn)
         except (OSError, TypeError):
@@ -242,6 +237,42 @@ def _arg_names(screen: ScreenDef) -> list[str]:
             if name not in names:
                 names.append(name)
     return names
+
+
+def _reached(fns: list[Any]) -> list[Any]:
+    """``fns`` and, depth first, the functions they close over (the callbacks handed to a shared screen
+    pattern, also inside lists and tuples) or call by name from their own module (an app's helpers)."""
+    out: list[Any] = []
+    todo = [fn for fn in fns if inspect.isfunction(fn)]
+    while todo:
+        fn = todo.pop(0)
+        if fn in out:
+            continue
+        out.append(fn)
+        cells = [f for cell in fn.__closure__ or () for f in _functions_in(_contents(cell))]
+        named = [fn.__globals__.get(name) for name in fn.__code__.co_names]
+        todo[:0] = [
+            f
+            for f in (*cells, *named)
+            if inspect.isfunction(f) and (f in cells or f.__module__ == fn.__module__)
+        ]
+    return out
+
+
+def _functions_in(value: Any, depth: int = 0) -> list[Any]:
+    """``value`` if it is a function, else the functions in it if it is a list or tuple (menu items)."""
+    if inspect.isfunction(value):
+        return [value]
+    if isinstance(value, list | tuple) and depth < 3:
+        return [f for item in value for f in _functions_in(item, depth + 1)]
+    return []
+
+
+def _contents(cell: Any) -> Any:
+    try:
+        return cell.cell_contents
+    except ValueError:  # a cell not filled yet
+        return None
 
 
 def _candidates(recorded: list[Stack], screen_id: str, names: list[str], state: Any) -> Iterator[Stack]:

@@ -7,7 +7,6 @@ same pixels and XML.
 
 from __future__ import annotations
 
-import copy
 import pickle
 import random
 from dataclasses import dataclass, field
@@ -102,6 +101,35 @@ class Phone:
     def now(self) -> datetime:
         return self.s.clock
 
+    def entries(self, package: str) -> list[Entry]:
+        """``package``'s back stack, bottom first (a new list; the entries are the live ones)."""
+        return list(self.s.stacks[package])
+
+    def top_entry(self, package: str) -> Entry | None:
+        stack = self.s.stacks[package]
+        return stack[-1] if stack else None
+
+    def clipboard(self) -> str:
+        return self.s.clipboard
+
+    def foreground_package(self) -> str:
+        """The app in front (without composing the screen, unlike ``foreground``)."""
+        return self.s.foreground
+
+    def running_packages(self) -> list[str]:
+        """Apps with a back stack, plus the one in front."""
+        running = [p for p, stack in self.s.stacks.items() if stack]
+        return running if self.s.foreground in running else [*running, self.s.foreground]
+
+    def set_app_state(self, package: str, state: object) -> None:
+        """Replace an app's data (restoring an app-data copy); the next frame shows it."""
+        self._app(package)
+        self.s.apps[package] = state
+        self._dirty()
+
+    def set_clipboard(self, text: str) -> None:
+        self.s.clipboard = text
+
     def _dirty(self) -> None:
         self._frame = None
 
@@ -167,15 +195,21 @@ class Phone:
         if package in (LAUNCHER, SYSTEM):
             return
         self.stop(package)
-        self.s.system_dialog = Entry("crash", {"app": self.apps[package].label, "package": package})
-        self.s.system_dialog_app = package
+        self.show_system_dialog("crash", package)
 
     def anr(self, package: str | None = None) -> None:
         """The foreground app stops responding: an 'isn't responding' dialog over it."""
         package = package or self.s.foreground
         if package in (LAUNCHER, SYSTEM):
             return
-        self.s.system_dialog = Entry("anr", {"app": self.apps[package].label, "package": package})
+        self.show_system_dialog("anr", package)
+
+    def show_system_dialog(self, screen: str, package: str, args: dict[str, Any] | None = None) -> None:
+        """Raise the system screen ``screen`` over everything on behalf of ``package``: its args are
+        the app's label and package, then ``args``."""
+        self.s.system_dialog = Entry(
+            screen, {"app": self.apps[package].label, "package": package, **(args or {})}
+        )
         self.s.system_dialog_app = package
         self._dirty()
 
@@ -406,11 +440,6 @@ class Phone:
 
         return dump(self.frame())
 
-    def copy(self) -> Phone:
-        clone = copy.copy(self)
-        clone.s = copy.deepcopy(self.s)
-        clone._frame = None
-        return clone
 
 
 def _rng(seed: int, package: str, session: int) -> random.Random:

@@ -1,4 +1,5 @@
-"""Screen geometry, colours and type sizes shared by the layout helpers and the renderer."""
+"""Screen geometry, colours, type sizes and text measuring shared by the layout helpers, the renderer
+and the apps, with the English month and weekday names the apps show."""
 
 from __future__ import annotations
 
@@ -46,3 +47,37 @@ def font(size: int) -> ImageFont.FreeTypeFont:
 
 def text_width(text: str, size: int) -> int:
     return int(font(size).getlength(text))
+
+
+def wrap(text: str, size: int, width: int) -> list[str]:
+    """``text`` broken at spaces into lines that fit ``width`` pixels, each newline starting a new
+    line (the renderer itself only breaks at newlines)."""
+    lines: list[str] = []
+    for para in text.split("\n"):
+        line = ""
+        for word in para.split(" "):
+            trial = f"{line} {word}" if line else word
+            if line and text_width(trial, size) > width:
+                lines.append(line)
+                line = word
+            else:
+                line = trial
+        lines.append(line)
+    return lines
+
+
+MONTH_NAMES = [
+    "January",
+    "February",
+    "March",
+    "April",
+    "May",
+    "June",
+    "July",
+    "August",
+    "September",
+    "October",
+    "November",
+    "December",
+]
+WEEKDAY_NAMES = ["Monday", "Tuesday", "Wednesday", "Thursday", "Friday", "Saturday", "Sunday"]

@@ -10,13 +10,13 @@ from __future__ import annotations
 import random
 from collections.abc import Callable
 from datetime import date, datetime
-from typing import Any
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import calendar_data as D
 from openmobile_core.sim.apps import calendar_forms as F
 from openmobile_core.sim.apps.calendar_data import CalendarState, Event
+from openmobile_core.sim.patterns import does, menu_screen, opens, search_screen, switch
 from openmobile_core.sim.views import View
 
 S = CalendarState
@@ -238,71 +238,39 @@ class CalendarApp(App):
             text = D.wrap(ev.description or "No description", T.BODY, T.WIDTH - 2 * T.MARGIN)
             c.ui.text(text, rid="detail_description", h=70 * (text.count("\n") + 1) + 20, func=c.f("info"))
 
-        @self.screen(
+        search_screen(
+            self,
             "search",
             title="Search events",
-            kind="search",
             funcs=[
                 ("query", "Search field", "Type part of an event title to filter the events"),
                 ("clear", "Clear", "Clear the search text"),
                 ("result", "Event", "A matching event with its date and time; open its details", "data"),
             ],
             state_key=lambda c: "" if _search_hits(c) else "none",
+            bar_title="Search",
+            label="Search events",
+            hint="Search events by title",
+            field_rid="search_field",
+            hits=_search_hits,
+            row=_search_row,
+            no_hits="No events found",
         )
-        def search(c: Ctx) -> None:
-            s: S = c.state
-            c.ui.app_bar(
-                "Search",
-                back=c.back(),
-                actions=(("close", "Clear search", lambda: c.set_form("query", ""), c.f("clear")),),
-            )
-            c.ui.field(
-                "query", "Search events", hint="Search events by title", func=c.f("query"), rid="search_field"
-            )
-            hits = _search_hits(c)
-            with c.ui.scroll("results"):
-                if not hits:
-                    c.ui.empty("No events found")
-                for ev in hits:
-                    c.ui.row(
-                        ev.title,
-                        f"{D.fmt_short(ev.day)}, {ev.day.year} · {D.fmt_time(ev.start, s.use_24h)}",
-                        on_click=c.go("event", id=ev.id),
-                        func=c.f("result"),
-                        rid="event_item",
-                    )
 
-        @self.screen(
+        menu_screen(
+            self,
             "menu",
-            title="More options",
-            kind="menu",
-            overlay=True,
-            funcs=[
-                ("today", "Go to today", "Show the current month in the grid"),
-                ("new", "New event", "Create a new event"),
-                ("settings", "Settings", "Open the calendar settings"),
+            items=[
+                ("today", "Go to today", "Show the current month in the grid", does(_to_today)),
+                (
+                    "new",
+                    "New event",
+                    "Create a new event",
+                    opens("edit", lambda c: F.new_args(c, c.now().date())),
+                ),
+                ("settings", "Settings", "Open the calendar settings", opens("settings")),
             ],
         )
-        def menu(c: Ctx) -> None:
-            def today() -> None:
-                c.pop()
-                top = c.phone.s.stacks[c.app.package][-1]
-                top.args["ym"] = D.ym(c.now().year, c.now().month)
-
-            def then(screen: str, **args: Any) -> Callable[[], None]:
-                def handler() -> None:
-                    c.pop()
-                    c.push(screen, **args)
-
-                return handler
-
-            c.ui.menu(
-                [
-                    ("Go to today", today, c.f("today")),
-                    ("New event", then("edit", **F.new_args(c, c.now().date())), c.f("new")),
-                    ("Settings", then("settings"), c.f("settings")),
-                ]
-            )
 
         @self.screen(
             "settings",
@@ -320,13 +288,7 @@ class CalendarApp(App):
             c.ui.app_bar("Settings", back=c.back())
             c.ui.header("General")
             c.ui.row("Week starts on", s.week_start, on_click=c.go("week_start"), func=c.f("week_start"))
-            c.ui.switch_row(
-                "Use 24-hour time format",
-                s.use_24h,
-                lambda: setattr(s, "use_24h", not s.use_24h),
-                subtitle="13:00 instead of 1:00 PM",
-                func=c.f("h24"),
-            )
+            switch(c, "Use 24-hour time format", "use_24h", "h24", subtitle="13:00 instead of 1:00 PM")
             c.ui.header("Reminders")
             c.ui.row(
                 "Default reminder",
@@ -340,3 +302,21 @@ def _search_hits(c: Ctx) -> list[Event]:
     q = c.form("query").strip().lower()
     hits = [e for e in c.state.events if q in e.title.lower()]
     return sorted(hits, key=lambda e: (e.day, e.start, e.title.lower(), e.id))
+
+
+def _to_today(c: Ctx) -> None:
+    """Close the menu and show the current month in the grid under it."""
+    c.pop()
+    month = c.top()
+    if month is not None:
+        month.args["ym"] = D.ym(c.now().year, c.now().month)
+
+
+def _search_row(c: Ctx, ev: Event) -> None:
+    c.ui.row(
+        ev.title,
+        f"{D.fmt_short(ev.day)}, {ev.day.year} · {D.fmt_time(ev.start, c.state.use_24h)}",
+        on_click=c.go("event", id=ev.id),
+        func=c.f("result"),
+        rid="event_item",
+    )

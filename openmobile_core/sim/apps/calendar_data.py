@@ -32,21 +32,8 @@ REMINDER_LABELS = {
 }
 DURATIONS = [15, 30, 45, 60, 90, 120, 180, 240]
 WEEK_STARTS = ["Sunday", "Monday", "Saturday"]
-WEEKDAYS = ["Monday", "Tuesday", "Wednesday", "Thursday", "Friday", "Saturday", "Sunday"]
-MONTHS = [
-    "January",
-    "February",
-    "March",
-    "April",
-    "May",
-    "June",
-    "July",
-    "August",
-    "September",
-    "October",
-    "November",
-    "December",
-]
+WEEKDAYS = T.WEEKDAY_NAMES
+MONTHS = T.MONTH_NAMES
 
 TITLES = [
     "Dentist appointment",
@@ -262,18 +249,7 @@ def fmt_short(d: date) -> str:
 
 def wrap(text: str, size: int, width: int) -> str:
     """Greedy word wrap to ``width`` pixels (the renderer only breaks lines at newlines)."""
-    lines: list[str] = []
-    for para in text.split("\n"):
-        line = ""
-        for word in para.split(" "):
-            candidate = f"{line} {word}" if line else word
-            if line and T.text_width(candidate, size) > width:
-                lines.append(line)
-                line = word
-            else:
-                line = candidate
-        lines.append(line)
-    return "\n".join(lines)
+    return "\n".join(T.wrap(text, size, width))
 
 
 # checkers ---------------------------------------------------------------------------------------

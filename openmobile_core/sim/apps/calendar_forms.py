@@ -15,15 +15,15 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import calendar_data as D
 from openmobile_core.sim.apps.calendar_data import CalendarState, Event
-from openmobile_core.sim.views import Entry, View
+from openmobile_core.sim.patterns import (
+    captions,
+    choice_dialog,
+    date_wheels,
+    delete_record_dialog,
+    time_wheels,
+)
 
 S = CalendarState
-
-
-def editor_entry(c: Ctx) -> Entry | None:
-    """The stack entry under this screen (the editor, for pickers and choice dialogs)."""
-    stack = c.phone.s.stacks[c.app.package]
-    return stack[-2] if len(stack) >= 2 else None
 
 
 def edit_args(ev: Event) -> dict[str, Any]:
@@ -164,62 +164,19 @@ def register_editor(app: App) -> None:
         dd = min(a["d"], dim)
         years = list(range(2020, 2036))
 
-        def setter(key: str, base: int) -> Callable[[int], None]:
-            def change(i: int) -> None:
-                a[key] = base + i
-                a["d"] = min(a["d"], D.days_in_month(a["y"], a["m"]))
-
-            return change
+        def change(key: str, value: int) -> None:
+            a[key] = value
+            a["d"] = min(a["d"], D.days_in_month(a["y"], a["m"]))
 
         def ok() -> None:
-            below = editor_entry(c)
-            if below is not None:
-                below.args["date"] = date(y, m, dd).isoformat()
+            c.set_below("date", date(y, m, dd).isoformat())
             c.pop()
 
         c.ui.app_bar("Select date", back=c.back())
         c.ui.text(D.fmt_long(date(y, m, dd)), size=T.TITLE, bold=True, h=180, align="center")
-        top = c.ui.y
-        cols = (("Day", 48, 330), ("Month", 330, 750), ("Year", 750, 1032))
-        for label, x1, x2 in cols:
-            c.ui.add(
-                View(
-                    "text",
-                    "android.widget.TextView",
-                    (x1, top, x2, top + 80),
-                    text=label,
-                    style={"size": T.SMALL, "color": T.TEXT2, "align": "center"},
-                )
-            )
-        c.ui.spacer(80)
-        c.ui.picker(
-            "day_picker",
-            [str(i) for i in range(1, dim + 1)],
-            dd - 1,
-            setter("d", 1),
-            label="Day",
-            x=(48, 330),
-            func=c.f("day"),
-            advance=False,
-        )
-        c.ui.picker(
-            "month_picker",
-            [n[:3] for n in D.MONTHS],
-            m - 1,
-            setter("m", 1),
-            label="Month",
-            x=(330, 750),
-            func=c.f("month"),
-            advance=False,
-        )
-        c.ui.picker(
-            "year_picker",
-            [str(v) for v in years],
-            years.index(y) if y in years else 0,
-            setter("y", years[0]),
-            label="Year",
-            x=(750, 1032),
-            func=c.f("year"),
+        captions(c, ["Day", "Month", "Year"], [(48, 330), (330, 750), (750, 1032)])
+        date_wheels(
+            c, day=dd, month=m, year=y, days=dim, months=[n[:3] for n in D.MONTHS], years=years, change=change
         )
         c.ui.spacer(40)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Cancel", c.back(), c.f("cancel"))])
@@ -245,185 +202,92 @@ def register_editor(app: App) -> None:
         h, mi = a["h"], a["mi"]
 
         def ok() -> None:
-            below = editor_entry(c)
-            if below is not None:
-                below.args["start"] = h * 60 + mi
+            c.set_below("start", h * 60 + mi)
             c.pop()
-
-        def put(key: str, fn: Callable[[int], int]) -> Callable[[int], None]:
-            return lambda i: a.__setitem__(key, fn(i))
 
         c.ui.app_bar("Select time", back=c.back())
         c.ui.text(D.fmt_time(h * 60 + mi, s.use_24h), size=T.TITLE + 24, bold=True, h=220, align="center")
-        minutes = [f"{v:02d}" for v in range(0, 60, 5)]
-        if s.use_24h:
-            c.ui.picker(
-                "hour_picker",
-                [f"{v:02d}" for v in range(24)],
-                h,
-                put("h", lambda i: i),
-                label="Hour",
-                x=(100, 520),
-                func=c.f("hour"),
-                advance=False,
-            )
-            c.ui.picker(
-                "minute_picker",
-                minutes,
-                mi // 5,
-                put("mi", lambda i: i * 5),
-                label="Minute",
-                x=(560, 980),
-                func=c.f("minute"),
-            )
-        else:
-            pm = h >= 12
-            c.ui.picker(
-                "hour_picker",
-                [str(v) for v in range(1, 13)],
-                (h % 12 or 12) - 1,
-                put("h", lambda i: (i + 1) % 12 + (12 if pm else 0)),
-                label="Hour",
-                x=(48, 370),
-                func=c.f("hour"),
-                advance=False,
-            )
-            c.ui.picker(
-                "minute_picker",
-                minutes,
-                mi // 5,
-                put("mi", lambda i: i * 5),
-                label="Minute",
-                x=(380, 700),
-                func=c.f("minute"),
-                advance=False,
-            )
-            c.ui.picker(
-                "ampm_picker",
-                ["AM", "PM"],
-                int(pm),
-                put("h", lambda i: h % 12 + 12 * i),
-                label="AM/PM",
-                x=(710, 1032),
-                func=c.f("ampm"),
-            )
+        time_wheels(
+            c,
+            hour=h,
+            minute=mi,
+            h24=s.use_24h,
+            spans=[(100, 520), (560, 980)] if s.use_24h else [(48, 370), (380, 700), (710, 1032)],
+            set_hour=lambda v: a.__setitem__("h", v),
+            set_minute=lambda v: a.__setitem__("mi", v),
+            step=5,
+            suffix="_picker",
+        )
         c.ui.spacer(40)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Cancel", c.back(), c.f("cancel"))])
 
 
 # dialogs ---------------------------------------------------------------------------------------
+def _arg_of(key: str) -> Callable[[Ctx], Any]:
+    """Read the editor's ``key`` arg (the editor is the entry under a choice dialog)."""
+
+    def get(c: Ctx) -> Any:
+        below = c.entry_below()
+        return below.args.get(key) if below is not None else None
+
+    return get
+
+
+def _put_arg(key: str) -> Callable[[Ctx, Any], None]:
+    return lambda c, value: c.set_below(key, value)
+
+
+def _reminder_get(c: Ctx) -> Any:
+    return c.state.default_reminder if c.arg("target") == "default" else _arg_of("reminder")(c)
+
+
+def _reminder_put(c: Ctx, value: Any) -> None:
+    if c.arg("target") == "default":
+        c.state.default_reminder = value
+    else:
+        _put_arg("reminder")(c, value)
+
+
 def register_dialogs(app: App) -> None:
-    def choice(
-        screen: str,
-        title: str,
-        options: list[tuple[str, Any]],
-        get: Callable[[Ctx], Any],
-        put: Callable[[Ctx, Any], None],
-        what: str,
-    ) -> None:
-        @app.screen(
-            screen,
-            title=title,
-            kind="dialog",
-            overlay=True,
-            funcs=[("option", title, f"Choose {what}"), ("cancel", "Cancel", "Close without changing")],
-        )
-        def dialog(c: Ctx) -> None:
-            def pick(value: Any) -> Callable[[], None]:
-                def handler() -> None:
-                    put(c, value)
-                    c.pop()
-
-                return handler
-
-            values = [v for _, v in options]
-            current = get(c)
-            c.ui.dialog(
-                title,
-                items=[(label, pick(v), c.f("option")) for label, v in options],
-                choice=values.index(current) if current in values else -1,
-                buttons=[("Cancel", c.back(), c.f("cancel"))],
-            )
-
-    def arg_of(key: str) -> Callable[[Ctx], Any]:
-        def get(c: Ctx) -> Any:
-            below = editor_entry(c)
-            return below.args.get(key) if below is not None else None
-
-        return get
-
-    def put_arg(key: str) -> Callable[[Ctx, Any], None]:
-        def put(c: Ctx, value: Any) -> None:
-            below = editor_entry(c)
-            if below is not None:
-                below.args[key] = value
-
-        return put
-
-    def reminder_get(c: Ctx) -> Any:
-        return c.state.default_reminder if c.arg("target") == "default" else arg_of("reminder")(c)
-
-    def reminder_put(c: Ctx, value: Any) -> None:
-        if c.arg("target") == "default":
-            c.state.default_reminder = value
-        else:
-            put_arg("reminder")(c, value)
-
-    choice(
+    choice_dialog(
+        app,
         "repeat",
-        "Repeat",
-        [(D.REPEAT_LABELS[r], r) for r in D.REPEATS],
-        arg_of("repeat"),
-        put_arg("repeat"),
-        "whether and how often the event repeats",
+        title="Repeat",
+        options=[(D.REPEAT_LABELS[r], r) for r in D.REPEATS],
+        current=_arg_of("repeat"),
+        choose=_put_arg("repeat"),
+        what="whether and how often the event repeats",
     )
-    choice(
+    choice_dialog(
+        app,
         "reminder",
-        "Reminder",
-        [(D.REMINDER_LABELS[r], r) for r in D.REMINDERS],
-        reminder_get,
-        reminder_put,
-        "when to be reminded before the event",
+        title="Reminder",
+        options=[(D.REMINDER_LABELS[r], r) for r in D.REMINDERS],
+        current=_reminder_get,
+        choose=_reminder_put,
+        what="when to be reminded before the event",
     )
-    choice(
+    choice_dialog(
+        app,
         "duration",
-        "Duration",
-        [(D.fmt_duration(v), v) for v in D.DURATIONS],
-        arg_of("duration"),
-        put_arg("duration"),
-        "how long the event lasts",
+        title="Duration",
+        options=[(D.fmt_duration(v), v) for v in D.DURATIONS],
+        current=_arg_of("duration"),
+        choose=_put_arg("duration"),
+        what="how long the event lasts",
     )
-    choice(
+    choice_dialog(
+        app,
         "week_start",
-        "Week starts on",
-        [(d, d) for d in D.WEEK_STARTS],
-        lambda c: c.state.week_start,
-        lambda c, v: setattr(c.state, "week_start", v),
-        "the first day of the week",
+        title="Week starts on",
+        options=D.WEEK_STARTS,
+        attr="week_start",
+        what="the first day of the week",
     )
-
-    @app.screen(
+    delete_record_dialog(
+        app,
         "delete",
-        title="Delete event",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("delete", "Delete", "Delete the event for good"),
-            ("cancel", "Cancel", "Keep the event"),
-        ],
+        noun="event",
+        find=lambda c: D.find(c.state, c.arg("id")),
+        records=lambda c: c.state.events,
     )
-    def delete(c: Ctx) -> None:
-        s: S = c.state
-        ev = D.find(s, c.arg("id"))
-
-        def confirm() -> None:
-            if ev is not None and ev in s.events:
-                s.events.remove(ev)
-            c.pop()
-            c.pop()
-
-        c.ui.dialog(
-            "Delete event?",
-            message=f'"{ev.title}" will be deleted.' if ev else "This event no longer exists.",
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("delete"))],
-        )

@@ -13,9 +13,10 @@ from datetime import datetime
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import clock_data as D
-from openmobile_core.sim.apps.clock_alarms import column_spans, columns, register_alarms
+from openmobile_core.sim.apps.clock_alarms import register_alarms
 from openmobile_core.sim.apps.clock_data import Alarm, ClockState
 from openmobile_core.sim.apps.clock_screens import register_other
+from openmobile_core.sim.patterns import captions, column_spans
 from openmobile_core.sim.views import View
 
 TAB_TITLES = {"alarm": "Alarm", "clock": "Clock", "timer": "Timer", "stopwatch": "Stopwatch"}
@@ -194,7 +195,7 @@ class ClockApp(App):
             if not s.timer_total:
                 cols = column_spans(3)
                 c.ui.spacer(40)
-                columns(c, ["Hours", "Minutes", "Seconds"], cols)
+                captions(c, ["Hours", "Minutes", "Seconds"], cols)
                 for i, (attr, n) in enumerate((("timer_h", 24), ("timer_m", 60), ("timer_s", 60))):
                     c.ui.picker(
                         f"timer_{attr[-1]}",

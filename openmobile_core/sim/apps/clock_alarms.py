@@ -3,46 +3,25 @@ input), and the delete, label and sound dialogs (registered on ``ClockApp``)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import Ctx
 from openmobile_core.sim.apps import clock_data as D
 from openmobile_core.sim.apps.clock_data import Alarm, ClockState
+from openmobile_core.sim.patterns import (
+    captions,
+    choice_dialog,
+    column_spans,
+    confirm_dialog,
+    flip,
+    text_dialog,
+    time_wheels,
+)
 from openmobile_core.sim.views import View
 
 if TYPE_CHECKING:
     from openmobile_core.sim.apps.clock import ClockApp
-
-
-def columns(c: Ctx, labels: list[str], cols: list[tuple[int, int]], h: int = 80) -> None:
-    """Small captions side by side (above a row of pickers)."""
-    top = c.ui.y
-    for label, (x1, x2) in zip(labels, cols, strict=True):
-        c.ui.add(
-            View(
-                "text",
-                "android.widget.TextView",
-                (x1, top, x2, top + h),
-                text=label,
-                style={"size": T.SMALL, "color": T.TEXT2, "align": "center"},
-            )
-        )
-    c.ui.y += h
-
-
-def column_spans(n: int) -> list[tuple[int, int]]:
-    gap = 24
-    w = (T.WIDTH - 2 * T.MARGIN - (n - 1) * gap) // n
-    return [(T.MARGIN + i * (w + gap), T.MARGIN + i * (w + gap) + w) for i in range(n)]
-
-
-def mark_message(card: View, func: str) -> None:
-    """Tag a dialog's message text as data: it names what the dialog acts on."""
-    for view in card.children:
-        if view.rid == "android:id/message":
-            view.func = func
 
 
 def register_alarms(app: ClockApp) -> None:
@@ -84,18 +63,14 @@ def register_alarms(app: ClockApp) -> None:
                 func=c.f("time"),
             )
             c.ui.text(D.rings_in(a, c.now()), size=T.SMALL, color=T.TEXT2, rid="next", func=c.f("next"))
-            c.ui.switch_row(
-                "Alarm on", a.enabled, lambda: setattr(a, "enabled", not a.enabled), func=c.f("enabled")
-            )
+            c.ui.switch_row("Alarm on", a.enabled, flip(a, "enabled"), func=c.f("enabled"))
             c.ui.header("Repeat")
             _day_chips(c, a)
             c.ui.row(
                 "Label", a.label or "Add label", on_click=c.go("alarm_label", aid=a.id), func=c.f("label")
             )
             c.ui.row("Alarm sound", a.sound, on_click=c.go("alarm_sound", aid=a.id), func=c.f("sound"))
-            c.ui.checkbox_row(
-                "Vibrate", a.vibrate, lambda: setattr(a, "vibrate", not a.vibrate), func=c.f("vibrate")
-            )
+            c.ui.checkbox_row("Vibrate", a.vibrate, flip(a, "vibrate"), func=c.f("vibrate"))
             c.ui.spacer(24)
             c.ui.button(
                 "Delete",
@@ -172,7 +147,7 @@ def register_alarms(app: ClockApp) -> None:
                     c.set_arg("h", got[0])
                     c.set_arg("m", got[1])
                 c.set_arg("mode", "wheel")
-                c.entry.focus = None
+                c.focus(None)
             else:
                 c.set_form("hour", f"{h:02d}" if s.use_24h else str(h % 12 or 12))
                 c.set_form("minute", f"{m:02d}")
@@ -212,156 +187,88 @@ def register_alarms(app: ClockApp) -> None:
                 c.ui.text("Enter a valid time", size=T.SMALL, color=T.DANGER, rid="error")
         else:
             c.ui.text(D.fmt_time(h, m, s.use_24h), size=96, h=200, bold=True, align="center", rid="preview")
-        if not s.use_24h:
-
-            def set_pm(i: int) -> Callable[[], None]:
-                return lambda: c.set_arg("h", h % 12 + 12 * i)
-
-            if keyboard:
-                c.ui.chips(["AM", "PM"], int(h >= 12), set_pm, func=c.f("ampm"))
-            else:
-                cols = column_spans(3)
-                columns(c, ["Hour", "Minute", ""], cols, h=70)
-                c.ui.picker(
-                    "hour",
-                    [str(v) for v in range(1, 13)],
-                    (h % 12 or 12) - 1,
-                    lambda i: c.set_arg("h", (i + 1) % 12 + (12 if h >= 12 else 0)),
-                    label="Hour",
-                    x=cols[0],
-                    func=c.f("hour"),
-                    advance=False,
-                )
-                c.ui.picker(
-                    "minute",
-                    [f"{v:02d}" for v in range(60)],
-                    m,
-                    lambda i: c.set_arg("m", i),
-                    label="Minute",
-                    x=cols[1],
-                    func=c.f("minute"),
-                    advance=False,
-                )
-                c.ui.picker(
-                    "ampm",
-                    ["AM", "PM"],
-                    int(h >= 12),
-                    lambda i: set_pm(i)(),
-                    label="AM/PM",
-                    x=cols[2],
-                    func=c.f("ampm"),
-                )
-        elif not keyboard:
-            cols = column_spans(2)
-            columns(c, ["Hour", "Minute"], cols, h=70)
-            c.ui.picker(
-                "hour",
-                [f"{v:02d}" for v in range(24)],
-                h,
-                lambda i: c.set_arg("h", i),
-                label="Hour",
-                x=cols[0],
-                func=c.f("hour"),
-                advance=False,
+        if keyboard and not s.use_24h:
+            c.ui.chips(
+                ["AM", "PM"],
+                int(h >= 12),
+                lambda i: lambda: c.set_arg("h", h % 12 + 12 * i),
+                func=c.f("ampm"),
             )
-            c.ui.picker(
-                "minute",
-                [f"{v:02d}" for v in range(60)],
-                m,
-                lambda i: c.set_arg("m", i),
-                label="Minute",
-                x=cols[1],
-                func=c.f("minute"),
+        elif not keyboard:
+            cols = column_spans(2 if s.use_24h else 3)
+            captions(c, ["Hour", "Minute", ""][: len(cols)], cols, h=70)
+            time_wheels(
+                c,
+                hour=h,
+                minute=m,
+                h24=s.use_24h,
+                spans=cols,
+                set_hour=lambda v: c.set_arg("h", v),
+                set_minute=lambda v: c.set_arg("m", v),
             )
         c.ui.spacer(40)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Cancel", c.back(), c.f("cancel"))])
 
-    @app.screen(
+    confirm_dialog(
+        app,
         "alarm_delete",
         title="Delete alarm",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("delete", "Delete", "Delete the selected alarm"),
-            ("cancel", "Cancel", "Keep the alarm"),
-            ("which", "Alarm", "The time and label of the alarm about to be deleted", "data"),
-        ],
+        confirm="Delete the selected alarm",
+        cancel="Keep the alarm",
+        subject=("which", "Alarm", "The time and label of the alarm about to be deleted"),
+        heading="Delete alarm?",
+        message=_alarm_summary,
+        on_confirm=_delete_alarm,
+        pops=0,
     )
-    def alarm_delete(c: Ctx) -> None:
-        s: ClockState = c.state
-        a = D.find_alarm(s, c.arg("aid"))
-
-        def delete() -> None:
-            if a is not None:
-                s.alarms.remove(a)
-            c.pop_to("main")
-
-        what = D.fmt_time(a.hour, a.minute, s.use_24h) + (f" · {a.label}" if a.label else "") if a else ""
-        card = c.ui.dialog(
-            "Delete alarm?",
-            message=what,
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", delete, c.f("delete"))],
-        )
-        mark_message(card, c.f("which"))
-
-    @app.screen(
+    text_dialog(
+        app,
         "alarm_label",
         title="Alarm label",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("field", "Label", "Type a label for the alarm"),
-            ("ok", "OK", "Save the alarm's label"),
-            ("cancel", "Cancel", "Keep the current label"),
-        ],
+        heading="Label",
+        key="label",
+        field=("field", "Label", "Type a label for the alarm"),
+        ok="Save the alarm's label",
+        cancel="Keep the current label",
+        value=lambda c: a.label if (a := _alarm(c)) else "",
+        on_ok=_set_label,
     )
-    def alarm_label(c: Ctx) -> None:
-        a = D.find_alarm(c.state, c.arg("aid"))
-
-        def ok() -> None:
-            if a is not None:
-                a.label = c.form("label").strip()
-            c.pop()
-
-        c.ui.dialog(
-            "Label",
-            fields=[
-                dict(
-                    key="label",
-                    label="Label",
-                    value=a.label if a else "",
-                    func=c.f("field"),
-                    on_submit=ok,
-                )
-            ],
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", ok, c.f("ok"))],
-        )
-
-    @app.screen(
+    choice_dialog(
+        app,
         "alarm_sound",
         title="Alarm sound",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("option", "Alarm sound", "Choose the sound this alarm plays"),
-            ("cancel", "Cancel", "Keep the current sound"),
-        ],
+        options=D.SOUNDS,
+        what="the sound this alarm plays",
+        cancel="Keep the current sound",
+        current=lambda c: a.sound if (a := _alarm(c)) else "",
+        choose=_set_sound,
     )
-    def alarm_sound(c: Ctx) -> None:
-        a = D.find_alarm(c.state, c.arg("aid"))
 
-        def pick(sound: str) -> Callable[[], None]:
-            def handler() -> None:
-                if a is not None:
-                    a.sound = sound
-                c.pop()
 
-            return handler
+def _alarm(c: Ctx) -> Alarm | None:
+    return D.find_alarm(c.state, c.arg("aid"))
 
-        current = a.sound if a else ""
-        c.ui.dialog(
-            "Alarm sound",
-            items=[(o, pick(o), c.f("option")) for o in D.SOUNDS],
-            choice=D.SOUNDS.index(current) if current in D.SOUNDS else -1,
-            buttons=[("Cancel", c.back(), c.f("cancel"))],
-        )
+
+def _alarm_summary(c: Ctx) -> str:
+    a = _alarm(c)
+    return D.fmt_time(a.hour, a.minute, c.state.use_24h) + (f" · {a.label}" if a.label else "") if a else ""
+
+
+def _delete_alarm(c: Ctx) -> None:
+    a = _alarm(c)
+    if a is not None:
+        c.state.alarms.remove(a)
+    c.pop_to("main")
+
+
+def _set_label(c: Ctx, text: str) -> bool:
+    a = _alarm(c)
+    if a is not None:
+        a.label = text.strip()
+    return True
+
+
+def _set_sound(c: Ctx, sound: str) -> None:
+    a = _alarm(c)
+    if a is not None:
+        a.sound = sound

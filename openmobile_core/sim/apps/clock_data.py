@@ -10,6 +10,8 @@ import random
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
+from openmobile_core.sim import theme as T
+
 # (city, country, UTC offset in minutes on 2026-10-15: northern summer time, southern summer time)
 CITIES: list[tuple[str, str, int]] = [
     ("Amsterdam", "Netherlands", 120),
@@ -63,7 +65,7 @@ HOME_ZONES = [
     "Tokyo",
 ]
 DAYS = ["Mon", "Tue", "Wed", "Thu", "Fri", "Sat", "Sun"]
-DAY_NAMES = ["Monday", "Tuesday", "Wednesday", "Thursday", "Friday", "Saturday", "Sunday"]
+DAY_NAMES = T.WEEKDAY_NAMES
 SOUNDS = [
     "Silent",
     "Bright Morning",

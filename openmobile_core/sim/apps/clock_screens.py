@@ -3,112 +3,104 @@ and the settings page with its choice dialogs and alarm-volume picker (registere
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import Ctx
 from openmobile_core.sim.apps import clock_data as D
-from openmobile_core.sim.apps.clock_alarms import mark_message
 from openmobile_core.sim.apps.clock_data import ClockState
+from openmobile_core.sim.patterns import (
+    choice_dialog,
+    confirm_dialog,
+    menu_screen,
+    opens,
+    search_screen,
+    switch,
+)
 
 if TYPE_CHECKING:
     from openmobile_core.sim.apps.clock import ClockApp
 
 
+def _city_hits(c: Ctx) -> list[tuple[str, str, int]]:
+    s: ClockState = c.state
+    q = c.form("query").strip().lower()
+    return [
+        city
+        for city in D.CITIES
+        if city[0] not in s.cities and (not q or q in city[0].lower() or q in city[1].lower())
+    ]
+
+
+def _city_row(c: Ctx, city: tuple[str, str, int]) -> None:
+    s: ClockState = c.state
+    name, country, offset = city
+
+    def add() -> None:
+        if name not in s.cities:
+            s.cities.append(name)
+        c.pop()
+
+    there = D.city_time(c.now(), s.device_city, name)
+    c.ui.row(
+        name,
+        f"{country} · {D.fmt_offset(offset)}",
+        on_click=add,
+        func=c.f("result"),
+        rid="city_result",
+        meta=D.fmt_time(there.hour, there.minute, s.use_24h),
+    )
+
+
+def _remove_city(c: Ctx) -> None:
+    city = c.arg("city", "")
+    if city in c.state.cities:
+        c.state.cities.remove(city)
+
+
 def register_other(app: ClockApp) -> None:
-    @app.screen(
+    search_screen(
+        app,
         "city_search",
         title="Add city",
-        kind="search",
         funcs=[
             ("query", "Search field", "Type a city or country to filter the list"),
             ("result", "City", "Add this city's world clock", "data"),
             ("clear", "Clear", "Clear the search text"),
         ],
         state_key=lambda c: "query" if c.form("query").strip() else "",
+        bar_title="Add city",
+        clear="Clear query",
+        label="Search",
+        hint="Search for a city",
+        hits=_city_hits,
+        row=_city_row,
+        no_hits="No matching cities",
+        list_rid="city_results",
     )
-    def city_search(c: Ctx) -> None:
-        s: ClockState = c.state
-        now = c.now()
-        c.ui.app_bar(
-            "Add city",
-            back=c.back(),
-            actions=(("close", "Clear query", lambda: c.set_form("query", ""), c.f("clear")),),
-        )
-        c.ui.field("query", "Search", hint="Search for a city", func=c.f("query"))
-        q = c.form("query").strip().lower()
-        hits = [
-            city
-            for city in D.CITIES
-            if city[0] not in s.cities and (not q or q in city[0].lower() or q in city[1].lower())
-        ]
-        with c.ui.scroll("city_results"):
-            if not hits:
-                c.ui.empty("No matching cities")
-            for name, country, offset in hits:
-
-                def add(name: str = name) -> None:
-                    if name not in s.cities:
-                        s.cities.append(name)
-                    c.pop()
-
-                there = D.city_time(now, s.device_city, name)
-                c.ui.row(
-                    name,
-                    f"{country} · {D.fmt_offset(offset)}",
-                    on_click=add,
-                    func=c.f("result"),
-                    rid="city_result",
-                    meta=D.fmt_time(there.hour, there.minute, s.use_24h),
-                )
-
-    @app.screen(
+    confirm_dialog(
+        app,
         "city_remove",
         title="Remove world clock",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("remove", "Remove", "Remove this city's world clock"),
-            ("cancel", "Cancel", "Keep the world clock"),
-            ("which", "City", "The time difference of the city about to be removed", "data"),
-        ],
+        confirm_id="remove",
+        confirm_label="Remove",
+        confirm="Remove this city's world clock",
+        cancel="Keep the world clock",
+        subject=("which", "City", "The time difference of the city about to be removed"),
+        heading=lambda c: f"Remove {c.arg('city', '')}?",
+        message=lambda c: D.city_summary(c.now(), c.state.device_city, c.arg("city", "")),
+        on_confirm=_remove_city,
     )
-    def city_remove(c: Ctx) -> None:
-        s: ClockState = c.state
-        city = c.arg("city", "")
 
-        def remove() -> None:
-            if city in s.cities:
-                s.cities.remove(city)
-            c.pop()
-
-        card = c.ui.dialog(
-            f"Remove {city}?",
-            message=D.city_summary(c.now(), s.device_city, city),
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("Remove", remove, c.f("remove"))],
-        )
-        mark_message(card, c.f("which"))
-
-    @app.screen(
+    menu_screen(
+        app,
         "overflow",
-        title="More options",
-        kind="menu",
-        overlay=True,
-        funcs=[
-            ("settings", "Settings", "Open the clock settings"),
-            ("feedback", "Send feedback", "Write and send feedback about the Clock app"),
-            ("help", "Help", "Open help for the Clock app (feedback page)"),
+        items=[
+            ("settings", "Settings", "Open the clock settings", opens("settings")),
+            ("feedback", "Send feedback", "Write and send feedback about the Clock app", opens("feedback")),
+            ("help", "Help", "Open help for the Clock app (feedback page)", opens("feedback", help=True)),
         ],
     )
-    def overflow(c: Ctx) -> None:
-        c.ui.menu(
-            [
-                ("Settings", lambda: c.replace("settings"), c.f("settings")),
-                ("Send feedback", lambda: c.replace("feedback"), c.f("feedback")),
-                ("Help", lambda: c.replace("feedback", help=True), c.f("help")),
-            ]
-        )
 
     @app.screen(
         "feedback",
@@ -164,23 +156,17 @@ def register_other(app: ClockApp) -> None:
     )
     def settings(c: Ctx) -> None:
         s: ClockState = c.state
-
-        def flip(attr: str) -> Callable[[], None]:
-            return lambda: setattr(s, attr, not getattr(s, attr))
-
         c.ui.app_bar("Settings", back=c.back())
         with c.ui.scroll("settings_list"):
             c.ui.header("Clock")
             c.ui.row("Style", s.style, on_click=c.go("clock_style"), func=c.f("style"))
-            c.ui.switch_row(
-                "Display time with seconds", s.show_seconds, flip("show_seconds"), func=c.f("seconds")
-            )
-            c.ui.switch_row(
+            switch(c, "Display time with seconds", "show_seconds", "seconds")
+            switch(
+                c,
                 "Automatic home clock",
-                s.auto_home,
-                flip("auto_home"),
+                "auto_home",
+                "auto_home",
                 subtitle="While travelling, add a clock for home",
-                func=c.f("auto_home"),
             )
             c.ui.row(
                 "Home time zone",
@@ -188,7 +174,7 @@ def register_other(app: ClockApp) -> None:
                 on_click=c.go("home_tz"),
                 func=c.f("home_tz"),
             )
-            c.ui.switch_row("Use 24-hour format", s.use_24h, flip("use_24h"), func=c.f("format"))
+            switch(c, "Use 24-hour format", "use_24h", "format")
             c.ui.header("Alarms")
             c.ui.row(
                 "Snooze length",
@@ -199,55 +185,26 @@ def register_other(app: ClockApp) -> None:
             c.ui.row(
                 "Alarm volume", f"{s.alarm_volume} of 10", on_click=c.go("alarm_volume"), func=c.f("volume")
             )
-            c.ui.switch_row("Gradually increase volume", s.gradual, flip("gradual"), func=c.f("gradual"))
+            switch(c, "Gradually increase volume", "gradual", "gradual")
 
-    def choice_dialog(
-        screen: str, title: str, attr: str, options: list[Any], labels: list[str], what: str
-    ) -> None:
-        @app.screen(
-            screen,
-            title=title,
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("option", title, f"Choose the {what}"),
-                ("cancel", "Cancel", "Close without changing"),
-            ],
-        )
-        def dialog(c: Ctx) -> None:
-            s: ClockState = c.state
-
-            def pick(value: Any) -> Callable[[], None]:
-                def handler() -> None:
-                    setattr(s, attr, value)
-                    c.pop()
-
-                return handler
-
-            current = getattr(s, attr)
-            c.ui.dialog(
-                title,
-                items=[(label, pick(o), c.f("option")) for o, label in zip(options, labels, strict=True)],
-                choice=options.index(current) if current in options else -1,
-                buttons=[("Cancel", c.back(), c.f("cancel"))],
-            )
-
-    choice_dialog("clock_style", "Style", "style", D.STYLES, D.STYLES, "clock face style")
     choice_dialog(
-        "home_tz",
-        "Home time zone",
-        "home_city",
-        D.HOME_ZONES,
-        [f"({D.fmt_offset(D.offset_of(z))}) {z}" for z in D.HOME_ZONES],
-        "home time zone",
+        app, "clock_style", title="Style", options=D.STYLES, attr="style", what="the clock face style"
     )
     choice_dialog(
+        app,
+        "home_tz",
+        title="Home time zone",
+        options=[(f"({D.fmt_offset(D.offset_of(z))}) {z}", z) for z in D.HOME_ZONES],
+        attr="home_city",
+        what="the home time zone",
+    )
+    choice_dialog(
+        app,
         "snooze",
-        "Snooze length",
-        "snooze",
-        D.SNOOZE_MINUTES,
-        [f"{m} minute" + ("s" if m != 1 else "") for m in D.SNOOZE_MINUTES],
-        "snooze length",
+        title="Snooze length",
+        options=[(f"{m} minute" + ("s" if m != 1 else ""), m) for m in D.SNOOZE_MINUTES],
+        attr="snooze",
+        what="the snooze length",
     )
 
     @app.screen(

@@ -13,7 +13,8 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import contacts_data as D
 from openmobile_core.sim.apps.contacts_data import Contact, ContactsState
-from openmobile_core.sim.apps.contacts_screens import register_forms
+from openmobile_core.sim.apps.contacts_screens import contact_row, register_forms
+from openmobile_core.sim.patterns import confirm_dialog, mark_message, menu_screen, opens
 from openmobile_core.sim.views import View
 
 
@@ -79,14 +80,7 @@ class ContactsApp(App):
                     c.ui.empty("No favorites yet. Tap the star on a contact to add it here.")
                 with c.ui.scroll("favorites_list"):
                     for x in stars:
-                        c.ui.row(
-                            D.display_name(x, s.name_format),
-                            x.phone,
-                            on_click=c.go("detail", cid=x.id),
-                            func=c.f("favorite"),
-                            rid="favorite_row",
-                            icon="star",
-                        )
+                        contact_row(c, x, x.phone, "favorite", rid="favorite_row", icon="star")
                     c.ui.spacer(220)
             else:
                 c.ui.text(
@@ -103,36 +97,24 @@ class ContactsApp(App):
                         if head != current:
                             c.ui.header(head)
                             current = head
-                        c.ui.row(
-                            D.display_name(x, s.name_format),
-                            x.phone if s.show_phones else "",
-                            on_click=c.go("detail", cid=x.id),
-                            func=c.f("contact"),
-                            rid="contact_row",
-                            icon="person",
-                        )
+                        contact_row(c, x, x.phone if s.show_phones else "", "contact", rid="contact_row")
                     c.ui.spacer(220)
             c.ui.fab("Create contact", c.go("edit"), func=c.f("create"))
 
-        @self.screen(
+        menu_screen(
+            self,
             "main_menu",
-            title="More options",
-            kind="menu",
-            overlay=True,
-            funcs=[
-                ("labels", "Labels", "Open the labels and the contacts in each"),
-                ("sort", "Sort by", "Choose whether contacts are sorted by first or last name"),
-                ("settings", "Settings", "Open the contacts settings"),
+            items=[
+                ("labels", "Labels", "Open the labels and the contacts in each", opens("labels")),
+                (
+                    "sort",
+                    "Sort by",
+                    "Choose whether contacts are sorted by first or last name",
+                    opens("sort_by"),
+                ),
+                ("settings", "Settings", "Open the contacts settings", opens("settings")),
             ],
         )
-        def main_menu(c: Ctx) -> None:
-            c.ui.menu(
-                [
-                    ("Labels", lambda: c.replace("labels"), c.f("labels")),
-                    ("Sort by", lambda: c.replace("sort_by"), c.f("sort")),
-                    ("Settings", lambda: c.replace("settings"), c.f("settings")),
-                ]
-            )
 
         @self.screen(
             "search",
@@ -163,14 +145,7 @@ class ContactsApp(App):
                 else:
                     c.ui.header(f"{len(hits)} found")
                 for x in hits:
-                    c.ui.row(
-                        D.display_name(x, s.name_format),
-                        f"{x.phone_type} {x.phone}",
-                        on_click=c.go("detail", cid=x.id),
-                        func=c.f("result"),
-                        rid="result",
-                        icon="person",
-                    )
+                    contact_row(c, x, f"{x.phone_type} {x.phone}", "result", rid="result")
 
     # details, menu, delete, share -----------------------------------------------------------------
     def _register_detail(self) -> None:
@@ -279,54 +254,41 @@ class ContactsApp(App):
                 if last:
                     c.ui.text(f"Recent: {last}", size=T.SMALL, color=T.TEXT2, rid="recent")
 
-        @self.screen(
+        def this(c: Ctx) -> dict[str, int]:
+            return {"cid": c.arg("cid")}
+
+        menu_screen(
+            self,
             "detail_menu",
             title="Contact options",
-            kind="menu",
-            overlay=True,
-            funcs=[
-                ("share", "Share", "Share the contact with another app"),
-                ("label", "Change label", "Put the contact under a label"),
-                ("delete", "Delete", "Delete this contact"),
+            items=[
+                ("share", "Share", "Share the contact with another app", opens("share", this)),
+                ("label", "Change label", "Put the contact under a label", opens("label_choice", this)),
+                ("delete", "Delete", "Delete this contact", opens("delete_confirm", this)),
             ],
         )
-        def detail_menu(c: Ctx) -> None:
-            cid = c.arg("cid")
-            c.ui.menu(
-                [
-                    ("Share", lambda: c.replace("share", cid=cid), c.f("share")),
-                    ("Change label", lambda: c.replace("label_choice", cid=cid), c.f("label")),
-                    ("Delete", lambda: c.replace("delete_confirm", cid=cid), c.f("delete")),
-                ]
-            )
 
-        @self.screen(
+        def doomed(c: Ctx) -> str:
+            x = D.find(c.state, c.arg("cid"))
+            return f"{D.full_name(x) or x.phone} will be deleted from this device" if x else ""
+
+        def delete(c: Ctx) -> None:
+            x = D.find(c.state, c.arg("cid"))
+            if x is not None:
+                c.state.contacts.remove(x)
+                c.pop()  # the deleted contact's details
+
+        confirm_dialog(
+            self,
             "delete_confirm",
             title="Delete contact",
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("delete", "Delete", "Permanently delete the selected contact"),
-                ("cancel", "Cancel", "Keep the contact"),
-                ("which", "Contact", "The name of the contact about to be deleted", "data"),
-            ],
+            confirm="Permanently delete the selected contact",
+            cancel="Keep the contact",
+            subject=("which", "Contact", "The name of the contact about to be deleted"),
+            heading="Delete this contact?",
+            message=doomed,
+            on_confirm=delete,
         )
-        def delete_confirm(c: Ctx) -> None:
-            s: ContactsState = c.state
-            x = D.find(s, c.arg("cid"))
-
-            def delete() -> None:
-                c.pop()
-                if x is not None:
-                    s.contacts.remove(x)
-                    c.pop()
-
-            card = c.ui.dialog(
-                "Delete this contact?",
-                message=f"{D.full_name(x) or x.phone} will be deleted from this device" if x else "",
-                buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", delete, c.f("delete"))],
-            )
-            _mark_message(card, c.f("which"))
 
         @self.screen(
             "share",
@@ -347,7 +309,7 @@ class ContactsApp(App):
                 def handler() -> None:
                     if x is not None:
                         if target == "Copy to clipboard":
-                            c.phone.s.clipboard = f"{D.full_name(x)}\n{x.phone}".strip()
+                            c.phone.set_clipboard(f"{D.full_name(x)}\n{x.phone}".strip())
                         s.log.append(f"Shared {D.full_name(x) or x.phone} via {target}")
                     c.pop()
 
@@ -359,7 +321,7 @@ class ContactsApp(App):
                 items=[(t, send(t), c.f("target")) for t in D.SHARE_TARGETS],
                 buttons=[("Cancel", c.back(), c.f("cancel"))],
             )
-            _mark_message(card, c.f("card"))
+            mark_message(card, c.f("card"))
 
     def checkers(self) -> dict[str, Callable[..., bool]]:
         def one(s: ContactsState, name: str, test: Callable[[Contact], bool]) -> bool:
@@ -393,10 +355,3 @@ def _card(x: Contact | None) -> str:
     if x is None:
         return ""
     return f"{D.full_name(x)} · {x.phone}" if x.phone else D.full_name(x)
-
-
-def _mark_message(card: View, func: str) -> None:
-    """Tag a dialog's message text as data: it names what the dialog acts on."""
-    for view in card.children:
-        if view.rid == "android:id/message":
-            view.func = func

@@ -10,9 +10,22 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import Ctx
 from openmobile_core.sim.apps import contacts_data as D
 from openmobile_core.sim.apps.contacts_data import Contact, ContactsState
+from openmobile_core.sim.patterns import choice_dialog, switch, text_dialog
 
 if TYPE_CHECKING:
     from openmobile_core.sim.apps.contacts import ContactsApp
+
+
+def contact_row(c: Ctx, x: Contact, subtitle: str, func: str, *, rid: str, icon: str = "person") -> None:
+    """A row for the contact ``x`` (named in the chosen name format) that opens its details."""
+    c.ui.row(
+        D.display_name(x, c.state.name_format),
+        subtitle,
+        on_click=c.go("detail", cid=x.id),
+        func=c.f(func),
+        rid=rid,
+        icon=icon,
+    )
 
 
 def register_forms(app: ContactsApp) -> None:
@@ -109,14 +122,7 @@ def register_forms(app: ContactsApp) -> None:
                 if not members:
                     c.ui.text("No contacts", size=T.SMALL, color=T.TEXT2, rid="no_members")
                 for x in members:
-                    c.ui.row(
-                        D.display_name(x, s.name_format),
-                        x.phone,
-                        on_click=c.go("detail", cid=x.id),
-                        func=c.f("member"),
-                        rid="member_row",
-                        icon="person",
-                    )
+                    contact_row(c, x, x.phone, "member", rid="member_row")
             c.ui.row("Create label", on_click=c.go("label_create"), func=c.f("create"), icon="plus")
 
     @app.screen(
@@ -154,36 +160,15 @@ def register_forms(app: ContactsApp) -> None:
             ],
         )
 
-    @app.screen(
+    text_dialog(
+        app,
         "label_create",
         title="Create label",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("name", "Label name", "Type the name of the new label"),
-            ("ok", "OK", "Create the label"),
-            ("cancel", "Cancel", "Close without creating a label"),
-        ],
+        field=("name", "Label name", "Type the name of the new label"),
+        ok="Create the label",
+        cancel="Close without creating a label",
+        on_ok=_create_label,
     )
-    def label_create(c: Ctx) -> None:
-        s: ContactsState = c.state
-
-        def ok() -> None:
-            name = " ".join(c.form("name").split())
-            if not name:
-                return
-            if name not in s.labels:
-                s.labels.append(name)
-            x = D.find(s, c.arg("cid"))
-            if x is not None:
-                x.label = name
-            c.pop()
-
-        c.ui.dialog(
-            "Create label",
-            fields=[dict(key="name", label="Label name", func=c.f("name"), on_submit=ok)],
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", ok, c.f("ok"))],
-        )
 
     @app.screen(
         "settings",
@@ -205,48 +190,38 @@ def register_forms(app: ContactsApp) -> None:
             c.ui.header("Display options")
             c.ui.row("Sort by", s.sort_by, on_click=c.go("sort_by"), func=c.f("sort"))
             c.ui.row("Name format", s.name_format, on_click=c.go("name_format"), func=c.f("format"))
-            c.ui.switch_row(
-                "Show phone numbers",
-                s.show_phones,
-                lambda: setattr(s, "show_phones", not s.show_phones),
-                subtitle="In the contact list",
-                func=c.f("phones"),
-            )
+            switch(c, "Show phone numbers", "show_phones", "phones", subtitle="In the contact list")
             c.ui.header("Edit contacts")
             c.ui.row("Default account for new contacts", s.account, func=c.f("account"))
             c.ui.header("About")
             c.ui.row("About Contacts", "Version 4.22.37", func=c.f("about"))
 
-    def choice_dialog(screen: str, title: str, attr: str, options: list[str], what: str) -> None:
-        @app.screen(
-            screen,
-            title=title,
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("option", title, f"Choose the {what}"),
-                ("cancel", "Cancel", "Close without changing"),
-            ],
-        )
-        def dialog(c: Ctx) -> None:
-            s: ContactsState = c.state
-
-            def pick(value: str) -> Callable[[], None]:
-                def handler() -> None:
-                    setattr(s, attr, value)
-                    c.pop()
-
-                return handler
-
-            current = getattr(s, attr)
-            c.ui.dialog(
-                title,
-                items=[(o, pick(o), c.f("option")) for o in options],
-                choice=options.index(current) if current in options else -1,
-                buttons=[("Cancel", c.back(), c.f("cancel"))],
-            )
-
-    choice_dialog("sort_by", "Sort by", "sort_by", D.SORT_OPTIONS, "name contacts are sorted by")
     choice_dialog(
-        "name_format", "Name format", "name_format", D.FORMAT_OPTIONS, "order of first and last name"
+        app,
+        "sort_by",
+        title="Sort by",
+        options=D.SORT_OPTIONS,
+        attr="sort_by",
+        what="the name contacts are sorted by",
     )
+    choice_dialog(
+        app,
+        "name_format",
+        title="Name format",
+        options=D.FORMAT_OPTIONS,
+        attr="name_format",
+        what="the order of first and last name",
+    )
+
+
+def _create_label(c: Ctx, text: str) -> bool:
+    s: ContactsState = c.state
+    name = " ".join(text.split())
+    if not name:
+        return False
+    if name not in s.labels:
+        s.labels.append(name)
+    x = D.find(s, c.arg("cid"))
+    if x is not None:
+        x.label = name
+    return True

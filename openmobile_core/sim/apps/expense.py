@@ -31,6 +31,7 @@ from openmobile_core.sim.apps.expense_data import (
     week_start,
 )
 from openmobile_core.sim.apps.expense_forms import register_forms
+from openmobile_core.sim.patterns import menu_screen, opens, search_screen, switch
 from openmobile_core.sim.views import View
 
 PERIODS = ["This week", "This month", "All time"]
@@ -279,56 +280,37 @@ class ExpenseApp(App):
                     _bar(c, cat, cents, top_cents, total, c.f("category"))
                 c.ui.spacer(60)
 
-        @self.screen(
+        def found(c: Ctx) -> list[Expense]:
+            return search_expenses(c.state, c.form("query"))
+
+        search_screen(
+            self,
             "search",
             title="Search expenses",
-            kind="search",
             funcs=[
                 ("query", "Search field", "Type part of an expense's name"),
                 ("clear", "Clear search", "Clear the search text"),
                 ("result", "Matching expense", "An expense whose name matches; tap for details", "data"),
             ],
-            state_key=lambda c: (
-                ""
-                if not c.form("query").strip()
-                else ("hits" if search_expenses(c.state, c.form("query")) else "none")
-            ),
+            state_key=lambda c: "" if not c.form("query").strip() else ("hits" if found(c) else "none"),
+            bar_title="Search expenses",
+            label="Search",
+            hint="Search by name",
+            hits=found,
+            row=lambda c, e: expense_row(c, e, c.f("result")),
+            no_hits="No matching expenses",
+            typed_only=True,
         )
-        def search(c: Ctx) -> None:
-            s: S = c.state
-            c.ui.app_bar(
-                "Search expenses",
-                back=c.back(),
-                actions=(("close", "Clear search", lambda: c.set_form("query", ""), c.f("clear")),),
-            )
-            c.ui.field("query", "Search", hint="Search by name", func=c.f("query"))
-            q = c.form("query")
-            hits = search_expenses(s, q)
-            with c.ui.scroll("results"):
-                if q.strip() and not hits:
-                    c.ui.empty("No matching expenses")
-                for e in hits:
-                    expense_row(c, e, c.f("result"))
 
-        @self.screen(
+        menu_screen(
+            self,
             "menu",
-            title="More options",
-            kind="menu",
-            overlay=True,
-            funcs=[
-                ("list", "All expenses", "Open the full list of expenses"),
-                ("stats", "Statistics", "Open spending statistics by category"),
-                ("settings", "Settings", "Open the app settings"),
+            items=[
+                ("list", "All expenses", "Open the full list of expenses", opens("list")),
+                ("stats", "Statistics", "Open spending statistics by category", opens("stats")),
+                ("settings", "Settings", "Open the app settings", opens("settings")),
             ],
         )
-        def menu(c: Ctx) -> None:
-            c.ui.menu(
-                [
-                    ("All expenses", lambda: c.replace("list"), c.f("list")),
-                    ("Statistics", lambda: c.replace("stats"), c.f("stats")),
-                    ("Settings", lambda: c.replace("settings"), c.f("settings")),
-                ]
-            )
 
         @self.screen(
             "settings",
@@ -349,13 +331,7 @@ class ExpenseApp(App):
                 "Currency", dict(CURRENCIES)[s.currency], on_click=c.go("currency"), func=c.f("currency")
             )
             c.ui.row("First day of week", s.first_day, on_click=c.go("first_day"), func=c.f("first_day"))
-            c.ui.switch_row(
-                "Daily reminder",
-                s.reminder,
-                lambda: setattr(s, "reminder", not s.reminder),
-                subtitle="Remind me at 20:00 to log expenses",
-                func=c.f("reminder"),
-            )
+            switch(c, "Daily reminder", "reminder", "reminder", subtitle="Remind me at 20:00 to log expenses")
             c.ui.row("Version", "1.4.2", func=c.f("version"))
 
         register_forms(self)

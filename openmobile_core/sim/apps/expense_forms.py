@@ -4,7 +4,6 @@ settings choice dialogs (currency, first day of week)."""
 from __future__ import annotations
 
 import calendar
-from collections.abc import Callable
 from datetime import date
 
 from openmobile_core.sim import theme as T
@@ -21,7 +20,7 @@ from openmobile_core.sim.apps.expense_data import (
     nice_date,
     parse_cents,
 )
-from openmobile_core.sim.views import Entry
+from openmobile_core.sim.patterns import choice_dialog, confirm_dialog
 
 
 def register_forms(app: App) -> None:
@@ -96,31 +95,16 @@ def register_forms(app: App) -> None:
                 c.ui.text(c.arg("error"), size=T.SMALL, color=T.DANGER, rid="error")
             c.ui.button("Save", save, func=c.f("save"))
 
-    @app.screen(
+    choice_dialog(
+        app,
         "category",
         title="Category",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("option", "Category", "Choose the category of the expense"),
-            ("cancel", "Cancel", "Keep the current category"),
-        ],
+        options=CATEGORIES,
+        what="the category of the expense",
+        cancel="Keep the current category",
+        current=lambda c: c.arg("current"),
+        choose=lambda c, cat: c.set_below("category", cat),
     )
-    def category(c: Ctx) -> None:
-        def pick(cat: str) -> Callable[[], None]:
-            def handler() -> None:
-                entry_below(c).args["category"] = cat
-                c.pop()
-
-            return handler
-
-        current = c.arg("current")
-        c.ui.dialog(
-            "Category",
-            items=[(cat, pick(cat), c.f("option")) for cat in CATEGORIES],
-            choice=CATEGORIES.index(current) if current in CATEGORIES else -1,
-            buttons=[("Cancel", c.back(), c.f("cancel"))],
-        )
 
     @app.screen(
         "date",
@@ -144,7 +128,7 @@ def register_forms(app: App) -> None:
         years = list(range(min(2024, y), max(2027, y) + 1))
 
         def ok() -> None:
-            entry_below(c).args["day"] = chosen.isoformat()
+            c.set_below("day", chosen.isoformat())
             c.pop()
 
         def today() -> None:
@@ -191,73 +175,48 @@ def register_forms(app: App) -> None:
         c.ui.spacer(60)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Today", today, c.f("today"))])
 
-    @app.screen(
+    confirm_dialog(
+        app,
         "delete",
         title="Delete expense",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("confirm", "Delete", "Permanently delete the expense"),
-            ("cancel", "Cancel", "Keep the expense"),
-        ],
+        confirm_id="confirm",
+        confirm="Permanently delete the expense",
+        cancel="Keep the expense",
+        heading="Delete expense?",
+        message=_doomed,
+        on_confirm=_delete,
     )
-    def delete(c: Ctx) -> None:
-        s: S = c.state
-        e = find_expense(s, c.arg("expense"))
-
-        def confirm() -> None:
-            if e is not None and e in s.expenses:
-                s.expenses.remove(e)
-            c.pop()
-            stack = c.phone.s.stacks[c.app.package]
-            if stack and stack[-1].screen == "detail" and stack[-1].args.get("expense") == c.arg("expense"):
-                c.pop()
-
-        what = f"{e.name} ({money(e.cents, s.currency)})" if e is not None else "This expense"
-        c.ui.dialog(
-            "Delete expense?",
-            message=f"{what} will be removed.",
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("confirm"))],
-        )
-
-    def choice_dialog(screen: str, title: str, attr: str, options: list[tuple[str, str]], what: str) -> None:
-        @app.screen(
-            screen,
-            title=title,
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("option", title, f"Choose the {what}"),
-                ("cancel", "Cancel", "Close without changing"),
-            ],
-        )
-        def dialog(c: Ctx) -> None:
-            s: S = c.state
-
-            def pick(value: str) -> Callable[[], None]:
-                def handler() -> None:
-                    setattr(s, attr, value)
-                    c.pop()
-
-                return handler
-
-            values = [v for v, _ in options]
-            current = getattr(s, attr)
-            c.ui.dialog(
-                title,
-                items=[(label, pick(v), c.f("option")) for v, label in options],
-                choice=values.index(current) if current in values else -1,
-                buttons=[("Cancel", c.back(), c.f("cancel"))],
-            )
-
-    choice_dialog("currency", "Currency", "currency", CURRENCIES, "currency amounts are shown in")
     choice_dialog(
-        "first_day", "First day of week", "first_day", [(d, d) for d in WEEK_STARTS], "day weeks start on"
+        app,
+        "currency",
+        title="Currency",
+        options=[(label, code) for code, label in CURRENCIES],
+        attr="currency",
+        what="the currency amounts are shown in",
+    )
+    choice_dialog(
+        app,
+        "first_day",
+        title="First day of week",
+        options=WEEK_STARTS,
+        attr="first_day",
+        what="the day weeks start on",
     )
 
 
-def entry_below(c: Ctx) -> Entry:
-    """The stack entry under this screen's (the form a dialog or picker fills in)."""
-    stack = c.phone.s.stacks[c.app.package]
-    i = next(i for i, e in enumerate(stack) if e is c.entry)
-    return stack[max(0, i - 1)]
+def _doomed(c: Ctx) -> str:
+    s: ExpenseState = c.state
+    e = find_expense(s, c.arg("expense"))
+    what = f"{e.name} ({money(e.cents, s.currency)})" if e is not None else "This expense"
+    return f"{what} will be removed."
+
+
+def _delete(c: Ctx) -> None:
+    """Remove the expense; the dialog is closed, and so is the expense's details page under it."""
+    s: ExpenseState = c.state
+    e = find_expense(s, c.arg("expense"))
+    if e is not None and e in s.expenses:
+        s.expenses.remove(e)
+    top = c.top()
+    if top is not None and top.screen == "detail" and top.args.get("expense") == c.arg("expense"):
+        c.pop()

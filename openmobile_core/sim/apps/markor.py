@@ -27,6 +27,7 @@ from openmobile_core.sim.apps.markor_model import (
     subfolders,
     when_label,
 )
+from openmobile_core.sim.patterns import menu_screen, opens, search_screen, switch
 from openmobile_core.sim.views import View
 
 __all__ = ["MarkorApp", "MarkorState", "MdFile"]
@@ -130,28 +131,24 @@ class MarkorApp(App):
                     )
                 c.ui.spacer(200)
 
-        @self.screen(
+        def here(c: Ctx) -> dict[str, str]:
+            return {"folder": c.arg("folder", "")}
+
+        menu_screen(
+            self,
             "menu",
-            title="More options",
-            kind="menu",
-            overlay=True,
-            funcs=[
-                ("new_file", "New file", "Create a new file in this folder"),
-                ("new_folder", "New folder", "Create a new folder inside this folder"),
-                ("sort", "Sort by", "Choose how files are sorted"),
-                ("settings", "Settings", "Open Markor settings"),
+            items=[
+                ("new_file", "New file", "Create a new file in this folder", opens("new_file", here)),
+                (
+                    "new_folder",
+                    "New folder",
+                    "Create a new folder inside this folder",
+                    opens("new_folder", here),
+                ),
+                ("sort", "Sort by", "Choose how files are sorted", opens("sort")),
+                ("settings", "Settings", "Open Markor settings", opens("settings")),
             ],
         )
-        def menu(c: Ctx) -> None:
-            folder = c.arg("folder", "")
-            c.ui.menu(
-                [
-                    ("New file", lambda: c.replace("new_file", folder=folder), c.f("new_file")),
-                    ("New folder", lambda: c.replace("new_folder", folder=folder), c.f("new_folder")),
-                    ("Sort by", lambda: c.replace("sort"), c.f("sort")),
-                    ("Settings", lambda: c.replace("settings"), c.f("settings")),
-                ]
-            )
 
         @self.screen(
             "editor",
@@ -262,43 +259,37 @@ class MarkorApp(App):
                         )
                 c.ui.spacer(60)
 
-        @self.screen(
+        def found(c: Ctx) -> list[MdFile]:
+            return search_files(c.state, c.form("query"))
+
+        def result(c: Ctx, f: MdFile) -> None:
+            c.ui.row(
+                f.name,
+                f"in {f.folder or 'Markor'}",
+                on_click=open_file(c, f),
+                func=c.f("result"),
+                icon="file",
+                rid="result",
+            )
+
+        search_screen(
+            self,
             "search",
             title="Search files",
-            kind="search",
             funcs=[
                 ("query", "Search field", "Type part of a file name to find it in any folder"),
                 ("clear", "Clear search", "Clear the search text"),
                 ("result", "Matching file", "A file whose name matches; tap to open it", "data"),
             ],
-            state_key=lambda c: (
-                ""
-                if not c.form("query").strip()
-                else ("hits" if search_files(c.state, c.form("query")) else "none")
-            ),
+            state_key=lambda c: "" if not c.form("query").strip() else ("hits" if found(c) else "none"),
+            bar_title="Search files",
+            label="Search",
+            hint="Search by file name",
+            hits=found,
+            row=result,
+            no_hits="No matching files",
+            typed_only=True,
         )
-        def search(c: Ctx) -> None:
-            s: S = c.state
-            c.ui.app_bar(
-                "Search files",
-                back=c.back(),
-                actions=(("close", "Clear search", lambda: c.set_form("query", ""), c.f("clear")),),
-            )
-            c.ui.field("query", "Search", hint="Search by file name", func=c.f("query"))
-            q = c.form("query")
-            hits = search_files(s, q)
-            with c.ui.scroll("results"):
-                if q.strip() and not hits:
-                    c.ui.empty("No matching files")
-                for f in hits:
-                    c.ui.row(
-                        f.name,
-                        f"in {f.folder or 'Markor'}",
-                        on_click=open_file(c, f),
-                        func=c.f("result"),
-                        icon="file",
-                        rid="result",
-                    )
 
         @self.screen(
             "settings",
@@ -316,29 +307,13 @@ class MarkorApp(App):
         )
         def settings(c: Ctx) -> None:
             s: S = c.state
-
-            def flip(attr: str) -> Callable[[], None]:
-                return lambda: setattr(s, attr, not getattr(s, attr))
-
             c.ui.app_bar("Settings", back=c.back())
             with c.ui.scroll("settings_list"):
                 c.ui.header("Editor")
-                c.ui.switch_row(
-                    "Show line numbers", s.line_numbers, flip("line_numbers"), func=c.f("line_numbers")
-                )
-                c.ui.switch_row(
-                    "Auto-save",
-                    s.auto_save,
-                    flip("auto_save"),
-                    subtitle="Save while typing",
-                    func=c.f("auto_save"),
-                )
-                c.ui.switch_row(
-                    "Open in view mode",
-                    s.open_in_view,
-                    flip("open_in_view"),
-                    subtitle="Show files rendered first",
-                    func=c.f("view_mode"),
+                switch(c, "Show line numbers", "line_numbers", "line_numbers")
+                switch(c, "Auto-save", "auto_save", "auto_save", subtitle="Save while typing")
+                switch(
+                    c, "Open in view mode", "open_in_view", "view_mode", subtitle="Show files rendered first"
                 )
                 c.ui.header("Files")
                 c.ui.row(

@@ -16,6 +16,7 @@ from openmobile_core.sim.apps.markor_model import (
     name_error,
     parent_of,
 )
+from openmobile_core.sim.patterns import choice_dialog, confirm_dialog, text_dialog
 
 
 def register_dialogs(app: App) -> None:
@@ -64,36 +65,27 @@ def register_dialogs(app: App) -> None:
             buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", create, c.f("create"))],
         )
 
-    @app.screen(
+    def create_folder(c: Ctx, text: str) -> bool:
+        s: S = c.state
+        folder, name = c.arg("folder", ""), text.strip()
+        error = name_error(s, folder, name)
+        if error:
+            c.set_arg("error", error)
+            return False
+        s.folders.append(join_path(folder, name))
+        return True
+
+    text_dialog(
+        app,
         "new_folder",
         title="Create new folder",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("name", "Folder name", "Type the name of the new folder"),
-            ("create", "OK", "Create the folder"),
-            ("cancel", "Cancel", "Close without creating a folder"),
-        ],
+        field=("name", "Folder name", "Type the name of the new folder"),
+        ok_id="create",
+        ok="Create the folder",
+        cancel="Close without creating a folder",
+        message=lambda c: c.arg("error", ""),
+        on_ok=create_folder,
     )
-    def new_folder(c: Ctx) -> None:
-        s: S = c.state
-        folder = c.arg("folder", "")
-
-        def create() -> None:
-            name = c.form("name").strip()
-            error = name_error(s, folder, name)
-            if error:
-                c.set_arg("error", error)
-                return
-            s.folders.append(join_path(folder, name))
-            c.pop()
-
-        c.ui.dialog(
-            "Create new folder",
-            message=c.arg("error", ""),
-            fields=[dict(key="name", label="Folder name", func=c.f("name"), on_submit=create)],
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", create, c.f("create"))],
-        )
 
     @app.screen(
         "file_menu",
@@ -120,81 +112,75 @@ def register_dialogs(app: App) -> None:
             ]
         c.ui.menu(items)
 
-    @app.screen(
-        "rename",
-        title="Rename",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("name", "New name", "Type the new name"),
-            ("ok", "OK", "Rename the file or folder"),
-            ("cancel", "Cancel", "Keep the current name"),
-        ],
-    )
-    def rename(c: Ctx) -> None:
+    def old_name(c: Ctx) -> str:
+        f = find_file(c.state, c.arg("file"))
+        return f.name if f is not None else (c.arg("folder") or "").rsplit("/", 1)[-1]
+
+    def rename(c: Ctx, text: str) -> bool:
         s: S = c.state
         f = find_file(s, c.arg("file"))
         folder = c.arg("folder")
-        old = f.name if f is not None else (folder or "").rsplit("/", 1)[-1]
+        name = text.strip()
+        if name == old_name(c):
+            return True
+        parent = f.folder if f is not None else parent_of(folder or "")
+        error = name_error(s, parent, name)
+        if error:
+            c.set_arg("error", error)
+            return False
+        if f is not None:
+            f.name = name
+            f.modified = c.now()
+        elif folder in s.folders:
+            move_folder(s, folder, join_path(parent, name))
+        return True
 
-        def ok() -> None:
-            name = c.form("name").strip()
-            if name == old:
-                c.pop()
-                return
-            parent = f.folder if f is not None else parent_of(folder or "")
-            error = name_error(s, parent, name)
-            if error:
-                c.set_arg("error", error)
-                return
-            if f is not None:
-                f.name = name
-                f.modified = c.now()
-            elif folder in s.folders:
-                move_folder(s, folder, join_path(parent, name))
-            c.pop()
-
-        c.ui.dialog(
-            "Rename",
-            message=c.arg("error", ""),
-            fields=[dict(key="name", label="Name", value=old, func=c.f("name"), on_submit=ok)],
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", ok, c.f("ok"))],
-        )
-
-    @app.screen(
-        "delete",
-        title="Delete",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("confirm", "Delete", "Permanently delete the file or folder"),
-            ("cancel", "Cancel", "Keep the file or folder"),
-        ],
+    text_dialog(
+        app,
+        "rename",
+        title="Rename",
+        field=("name", "New name", "Type the new name"),
+        label="Name",
+        ok="Rename the file or folder",
+        cancel="Keep the current name",
+        message=lambda c: c.arg("error", ""),
+        value=old_name,
+        on_ok=rename,
     )
+
+    def doomed(c: Ctx) -> str:
+        s: S = c.state
+        f = find_file(s, c.arg("file"))
+        if f is not None:
+            return f"Delete {f.name}? This can't be undone."
+        folder = c.arg("folder")
+        n = sum(1 for x in s.files if x.folder == folder or x.folder.startswith(f"{folder}/"))
+        return f"Delete folder {folder} and its {n} file" + ("" if n == 1 else "s") + "?"
+
     def delete(c: Ctx) -> None:
         s: S = c.state
         f = find_file(s, c.arg("file"))
         folder = c.arg("folder")
+        if f is not None and f in s.files:
+            s.files.remove(f)
+        elif folder in s.folders:
+            inside = folder + "/"
+            s.folders = [p for p in s.folders if p != folder and not p.startswith(inside)]
+            s.files = [x for x in s.files if x.folder != folder and not x.folder.startswith(inside)]
+        c.pop_to("main")
 
-        def confirm() -> None:
-            if f is not None and f in s.files:
-                s.files.remove(f)
-            elif folder in s.folders:
-                inside = folder + "/"
-                s.folders = [p for p in s.folders if p != folder and not p.startswith(inside)]
-                s.files = [x for x in s.files if x.folder != folder and not x.folder.startswith(inside)]
-            c.pop_to("main")
-
-        if f is not None:
-            message = f"Delete {f.name}? This can't be undone."
-        else:
-            n = sum(1 for x in s.files if x.folder == folder or x.folder.startswith(f"{folder}/"))
-            message = f"Delete folder {folder} and its {n} file" + ("" if n == 1 else "s") + "?"
-        c.ui.dialog(
-            "Delete",
-            message=message,
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("confirm"))],
-        )
+    confirm_dialog(
+        app,
+        "delete",
+        title="Delete",
+        confirm_id="confirm",
+        confirm="Permanently delete the file or folder",
+        cancel="Keep the file or folder",
+        heading="Delete",
+        message=doomed,
+        on_confirm=delete,
+        pops=0,
+    )
 
     @app.screen(
         "move",
@@ -252,7 +238,7 @@ def register_dialogs(app: App) -> None:
             def handler() -> None:
                 if f is not None:
                     if copy:
-                        c.phone.s.clipboard = f.content
+                        c.phone.set_clipboard(f.content)
                     else:
                         s.shared.append(f.path)
                 c.pop()
@@ -269,41 +255,19 @@ def register_dialogs(app: App) -> None:
             buttons=[("Cancel", c.back(), c.f("cancel"))],
         )
 
-    def choice_dialog(screen: str, title: str, attr: str, options: list[tuple[str, str]], what: str) -> None:
-        @app.screen(
-            screen,
-            title=title,
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("option", title, f"Choose the {what}"),
-                ("cancel", "Cancel", "Close without changing"),
-            ],
-        )
-        def dialog(c: Ctx) -> None:
-            s: S = c.state
-
-            def pick(value: str) -> Callable[[], None]:
-                def handler() -> None:
-                    setattr(s, attr, value)
-                    c.pop()
-
-                return handler
-
-            values = [v for v, _ in options]
-            current = getattr(s, attr)
-            c.ui.dialog(
-                title,
-                items=[(label, pick(v), c.f("option")) for v, label in options],
-                choice=values.index(current) if current in values else -1,
-                buttons=[("Cancel", c.back(), c.f("cancel"))],
-            )
-
-    choice_dialog("sort", "Sort by", "sort", SORTS, "order files are listed in")
     choice_dialog(
+        app,
+        "sort",
+        title="Sort by",
+        options=[(label, key) for key, label in SORTS],
+        attr="sort",
+        what="the order files are listed in",
+    )
+    choice_dialog(
+        app,
         "default_ext",
-        "Default file extension",
-        "default_ext",
-        [(".md", ".md (Markdown)"), (".txt", ".txt (Plain text)")],
-        "extension new files get",
+        title="Default file extension",
+        options=[(".md (Markdown)", ".md"), (".txt (Plain text)", ".txt")],
+        attr="default_ext",
+        what="the extension new files get",
     )

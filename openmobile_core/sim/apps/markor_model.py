@@ -105,18 +105,6 @@ def when_label(dt: datetime) -> str:
     return f"{dt.strftime('%b')} {dt.day}, {dt.year}  {dt.hour:02d}:{dt.minute:02d}"
 
 
-def wrap(text: str, size: int, width: int) -> list[str]:
-    lines, cur = [], ""
-    for word in text.split(" "):
-        trial = f"{cur} {word}" if cur else word
-        if cur and T.text_width(trial, size) > width:
-            lines.append(cur)
-            cur = word
-        else:
-            cur = trial
-    return [*lines, cur]
-
-
 def render_markdown(content: str) -> list[tuple[str, int, bool, tuple[int, int, int]]]:
     """(text, size, bold, colour) per displayed line: headings, bullets, checkboxes, quotes, rules."""
     out: list[tuple[str, int, bool, tuple[int, int, int]]] = []
@@ -149,5 +137,5 @@ def render_markdown(content: str) -> list[tuple[str, int, bool, tuple[int, int, 
         if not line:
             out.append(("", size, False, color))
             continue
-        out.extend((part, size, bold, color) for part in wrap(line, size, width))
+        out.extend((part, size, bold, color) for part in T.wrap(line, size, width))
     return out

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from datetime import datetime
 
 from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.patterns import choice_dialog, switch, text_dialog
 
 SSIDS = [
     "HomeNet",
@@ -115,6 +116,25 @@ class SettingsApp(App):
 
     def register(self) -> None:
         S = SettingsState
+
+        def name_dialog(screen: str, title: str, attr: str, field: str, ok: str, cancel: str) -> None:
+            """A dialog renaming the state's ``attr`` (a blank name keeps the old one)."""
+
+            def rename(c: Ctx, text: str) -> bool:
+                if text.strip():
+                    setattr(c.state, attr, text.strip())
+                return True
+
+            text_dialog(
+                self,
+                screen,
+                title=title,
+                field=("field", title, field),
+                ok=ok,
+                cancel=cancel,
+                on_ok=rename,
+                value=lambda c: getattr(c.state, attr),
+            )
 
         @self.screen(
             "main",
@@ -261,16 +281,7 @@ class SettingsApp(App):
         )
         def wifi(c: Ctx) -> None:
             s: S = c.state
-
-            def toggle() -> None:
-                s.wifi = not s.wifi
-                if s.wifi:
-                    s.airplane = False
-
-            c.ui.app_bar("Wi-Fi", back=c.back())
-            c.ui.switch_row("Use Wi-Fi", s.wifi, toggle, func=c.f("toggle"))
-            if not s.wifi:
-                c.ui.empty("To see available networks, turn Wi-Fi on")
+            if not _radio(c, "Wi-Fi", "wifi", "To see available networks, turn Wi-Fi on"):
                 return
             with c.ui.scroll("wifi_list"):
                 for net in sorted(s.networks, key=lambda n: (n.ssid != s.connected, -n.signal, n.ssid)):
@@ -429,38 +440,14 @@ class SettingsApp(App):
             c.ui.row("Hotspot name", s.hotspot_name, on_click=c.go("hotspot_name"), func=c.f("name"))
             c.ui.row("Hotspot password", "*" * len(s.hotspot_password), func=c.f("password"))
 
-        @self.screen(
+        name_dialog(
             "hotspot_name",
-            title="Hotspot name",
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("field", "Hotspot name", "Type a new name for the Wi-Fi hotspot"),
-                ("ok", "OK", "Save the new hotspot name"),
-                ("cancel", "Cancel", "Keep the current hotspot name"),
-            ],
+            "Hotspot name",
+            "hotspot_name",
+            "Type a new name for the Wi-Fi hotspot",
+            "Save the new hotspot name",
+            "Keep the current hotspot name",
         )
-        def hotspot_name(c: Ctx) -> None:
-            s: S = c.state
-
-            def ok() -> None:
-                if c.form("name").strip():
-                    s.hotspot_name = c.form("name").strip()
-                c.pop()
-
-            c.ui.dialog(
-                "Hotspot name",
-                fields=[
-                    dict(
-                        key="name",
-                        label="Hotspot name",
-                        value=s.hotspot_name,
-                        func=c.f("field"),
-                        on_submit=ok,
-                    )
-                ],
-                buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", ok, c.f("ok"))],
-            )
 
         @self.screen(
             "bluetooth",
@@ -481,16 +468,7 @@ class SettingsApp(App):
         )
         def bluetooth(c: Ctx) -> None:
             s: S = c.state
-
-            def toggle() -> None:
-                s.bluetooth = not s.bluetooth
-                if s.bluetooth:
-                    s.airplane = False
-
-            c.ui.app_bar("Bluetooth", back=c.back())
-            c.ui.switch_row("Use Bluetooth", s.bluetooth, toggle, func=c.f("toggle"))
-            if not s.bluetooth:
-                c.ui.empty("Turn on Bluetooth to connect to devices")
+            if not _radio(c, "Bluetooth", "bluetooth", "Turn on Bluetooth to connect to devices"):
                 return
             c.ui.header("Paired devices")
             for name in s.paired:
@@ -566,21 +544,12 @@ class SettingsApp(App):
         )
         def display(c: Ctx) -> None:
             s: S = c.state
-
-            def flip(attr: str):
-                return lambda: setattr(s, attr, not getattr(s, attr))
-
             c.ui.app_bar("Display", back=c.back())
             c.ui.row(
                 "Brightness level", f"{s.brightness}%", on_click=c.go("brightness"), func=c.f("brightness")
             )
-            c.ui.switch_row(
-                "Adaptive brightness",
-                s.adaptive_brightness,
-                flip("adaptive_brightness"),
-                func=c.f("adaptive"),
-            )
-            c.ui.switch_row("Dark theme", s.dark_theme, flip("dark_theme"), func=c.f("dark"))
+            switch(c, "Adaptive brightness", "adaptive_brightness", "adaptive")
+            switch(c, "Dark theme", "dark_theme", "dark")
             c.ui.row("Font size", s.font_size, on_click=c.go("font_size"), func=c.f("font"))
             c.ui.row("Screen timeout", s.screen_timeout, on_click=c.go("screen_timeout"), func=c.f("timeout"))
 
@@ -612,37 +581,17 @@ class SettingsApp(App):
             )
             c.ui.button("Done", c.back(), func=c.f("done"))
 
-        def choice_dialog(screen: str, title: str, attr: str, options: list[str], what: str) -> None:
-            @self.screen(
-                screen,
-                title=title,
-                kind="dialog",
-                overlay=True,
-                funcs=[
-                    ("option", title, f"Choose the {what}"),
-                    ("cancel", "Cancel", "Close without changing"),
-                ],
-            )
-            def dialog(c: Ctx) -> None:
-                s: S = c.state
-
-                def pick(value: str):
-                    def handler() -> None:
-                        setattr(s, attr, value)
-                        c.pop()
-
-                    return handler
-
-                current = getattr(s, attr)
-                c.ui.dialog(
-                    title,
-                    items=[(o, pick(o), c.f("option")) for o in options],
-                    choice=options.index(current) if current in options else -1,
-                    buttons=[("Cancel", c.back(), c.f("cancel"))],
-                )
-
-        choice_dialog("font_size", "Font size", "font_size", FONT_SIZES, "font size")
-        choice_dialog("screen_timeout", "Screen timeout", "screen_timeout", TIMEOUTS, "screen timeout")
+        choice_dialog(
+            self, "font_size", title="Font size", options=FONT_SIZES, attr="font_size", what="the font size"
+        )
+        choice_dialog(
+            self,
+            "screen_timeout",
+            title="Screen timeout",
+            options=TIMEOUTS,
+            attr="screen_timeout",
+            what="the screen timeout",
+        )
 
         @self.screen(
             "battery",
@@ -656,21 +605,10 @@ class SettingsApp(App):
             ],
         )
         def battery(c: Ctx) -> None:
-            s: S = c.state
             c.ui.app_bar("Battery", back=c.back())
             c.ui.text("84%", size=96, bold=True, h=200, func=c.f("level"))
-            c.ui.switch_row(
-                "Battery Saver",
-                s.battery_saver,
-                lambda: setattr(s, "battery_saver", not s.battery_saver),
-                func=c.f("saver"),
-            )
-            c.ui.switch_row(
-                "Battery percentage",
-                s.battery_percentage,
-                lambda: setattr(s, "battery_percentage", not s.battery_percentage),
-                func=c.f("percentage"),
-            )
+            switch(c, "Battery Saver", "battery_saver", "saver")
+            switch(c, "Battery percentage", "battery_percentage", "percentage")
 
         @self.screen(
             "sound",
@@ -699,15 +637,8 @@ class SettingsApp(App):
                         on_click=c.go("volume", attr=attr, label=label),
                         func=c.f(func),
                     )
-                c.ui.switch_row(
-                    "Do Not Disturb", s.dnd, lambda: setattr(s, "dnd", not s.dnd), func=c.f("dnd")
-                )
-                c.ui.switch_row(
-                    "Vibrate for calls",
-                    s.vibrate,
-                    lambda: setattr(s, "vibrate", not s.vibrate),
-                    func=c.f("vibrate"),
-                )
+                switch(c, "Do Not Disturb", "dnd", "dnd")
+                switch(c, "Vibrate for calls", "vibrate", "vibrate")
 
         @self.screen(
             "volume",
@@ -752,34 +683,14 @@ class SettingsApp(App):
             c.ui.row("Android version", s.android_version, func=c.f("version"))
             c.ui.row("Build number", s.build, func=c.f("build"))
 
-        @self.screen(
+        name_dialog(
             "device_name",
-            title="Device name",
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("field", "Device name", "Type a new device name"),
-                ("ok", "OK", "Save the new device name"),
-                ("cancel", "Cancel", "Keep the current device name"),
-            ],
+            "Device name",
+            "device_name",
+            "Type a new device name",
+            "Save the new device name",
+            "Keep the current device name",
         )
-        def device_name(c: Ctx) -> None:
-            s: S = c.state
-
-            def ok() -> None:
-                if c.form("name").strip():
-                    s.device_name = c.form("name").strip()
-                c.pop()
-
-            c.ui.dialog(
-                "Device name",
-                fields=[
-                    dict(
-                        key="name", label="Device name", value=s.device_name, func=c.f("field"), on_submit=ok
-                    )
-                ],
-                buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", ok, c.f("ok"))],
-            )
 
     def checkers(self) -> dict[str, Callable[..., bool]]:
         return {
@@ -800,6 +711,24 @@ class SettingsApp(App):
             "dnd_is": lambda s, on: s.dnd == on,
             "volume_is": lambda s, kind, level: getattr(s, f"{kind}_volume") == level,
         }
+
+
+def _radio(c: Ctx, title: str, attr: str, off: str) -> bool:
+    """The top of a radio's page: the app bar and the "Use ..." switch (turning the radio on ends
+    airplane mode). While the radio is off it shows ``off`` and returns False."""
+    s: SettingsState = c.state
+
+    def toggle() -> None:
+        setattr(s, attr, not getattr(s, attr))
+        if getattr(s, attr):
+            s.airplane = False
+
+    c.ui.app_bar(title, back=c.back())
+    c.ui.switch_row(f"Use {title}", getattr(s, attr), toggle, func=c.f("toggle"))
+    if not getattr(s, attr):
+        c.ui.empty(off)
+        return False
+    return True
 
 
 def _network(s: SettingsState, ssid: str | None) -> Network | None:

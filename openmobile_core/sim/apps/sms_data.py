@@ -258,18 +258,7 @@ def day_label(t: datetime, now: datetime) -> str:
 
 def wrap(text: str, size: int, width: int, max_lines: int = 12) -> str:
     """Break ``text`` at spaces into lines that fit ``width`` pixels (the renderer splits on newlines)."""
-    lines: list[str] = []
-    for para in text.split("\n"):
-        line = ""
-        for word in para.split(" "):
-            trial = f"{line} {word}" if line else word
-            if line and T.text_width(trial, size) > width:
-                lines.append(line)
-                line = word
-            else:
-                line = trial
-        lines.append(line)
-    return "\n".join(lines[:max_lines])
+    return "\n".join(T.wrap(text, size, width)[:max_lines])
 
 
 # queries ---------------------------------------------------------------------------------------------

@@ -74,12 +74,7 @@ def ask_delete(c: Ctx, **args: object) -> Callable[[], None]:
 
 def focused(c: Ctx, screen: str, key: str) -> Callable[[], None]:
     """Push ``screen`` with its text field ``key`` focused (the keyboard comes up, as on Android)."""
-
-    def handler() -> None:
-        c.push(screen)
-        c.phone.s.stacks[c.app.package][-1].focus = key
-
-    return handler
+    return lambda: c.push_focused(screen, key)
 
 
 def opener(c: Ctx, t: Thread) -> Callable[[], None]:

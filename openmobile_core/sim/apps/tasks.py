@@ -15,6 +15,7 @@ from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import tasks_data as D
 from openmobile_core.sim.apps import tasks_forms as F
 from openmobile_core.sim.apps.tasks_data import Task, TasksState
+from openmobile_core.sim.patterns import confirm_dialog, does, menu_screen, opens, search_screen, switch
 
 S = TasksState
 PRIORITY_META = {"high": "High", "medium": "Medium", "low": "Low", "none": ""}
@@ -172,10 +173,10 @@ class TasksApp(App):
                     icon="settings",
                 )
 
-        @self.screen(
+        search_screen(
+            self,
             "search",
             title="Search tasks",
-            kind="search",
             funcs=[
                 ("query", "Search field", "Type part of a task's title or description to filter the tasks"),
                 ("clear", "Clear", "Clear the search text"),
@@ -183,55 +184,34 @@ class TasksApp(App):
                 ("complete", "Complete", "Mark the matching task as completed or not completed"),
             ],
             state_key=lambda c: "" if _search_hits(c) else "none",
+            bar_title="Search",
+            label="Search tasks",
+            hint="Search tasks",
+            field_rid="search_field",
+            hits=_search_hits,
+            row=lambda c, t: _task_row(c, t, "result", "complete"),
+            no_hits="No matching tasks",
         )
-        def search(c: Ctx) -> None:
-            c.ui.app_bar(
-                "Search",
-                back=c.back(),
-                actions=(("close", "Clear search", lambda: c.set_form("query", ""), c.f("clear")),),
-            )
-            c.ui.field("query", "Search tasks", hint="Search tasks", func=c.f("query"), rid="search_field")
-            hits = _search_hits(c)
-            with c.ui.scroll("results"):
-                if not hits:
-                    c.ui.empty("No matching tasks")
-                for t in hits:
-                    _task_row(c, t, "result", "complete")
 
-        @self.screen(
+        def clear(c: Ctx) -> None:
+            c.state.tasks = [t for t in c.state.tasks if not t.done]
+            c.pop()
+
+        menu_screen(
+            self,
             "menu",
-            title="More options",
-            kind="menu",
-            overlay=True,
-            funcs=[
-                ("sort", "Sort", "Choose how tasks are ordered: by due date, priority or title"),
-                ("clear", "Clear completed", "Delete all completed tasks"),
-                ("lists", "Manage lists", "Create, rename or delete task lists"),
-                ("settings", "Settings", "Open the Tasks settings"),
+            items=[
+                (
+                    "sort",
+                    "Sort",
+                    "Choose how tasks are ordered: by due date, priority or title",
+                    opens("sort"),
+                ),
+                ("clear", "Clear completed", "Delete all completed tasks", does(clear)),
+                ("lists", "Manage lists", "Create, rename or delete task lists", opens("lists")),
+                ("settings", "Settings", "Open the Tasks settings", opens("settings")),
             ],
         )
-        def menu(c: Ctx) -> None:
-            s: S = c.state
-
-            def then(screen: str) -> Callable[[], None]:
-                def handler() -> None:
-                    c.pop()
-                    c.push(screen)
-
-                return handler
-
-            def clear() -> None:
-                s.tasks = [t for t in s.tasks if not t.done]
-                c.pop()
-
-            c.ui.menu(
-                [
-                    ("Sort", then("sort"), c.f("sort")),
-                    ("Clear completed", clear, c.f("clear")),
-                    ("Manage lists", then("lists"), c.f("lists")),
-                    ("Settings", then("settings"), c.f("settings")),
-                ]
-            )
 
         @self.screen(
             "settings",
@@ -247,26 +227,12 @@ class TasksApp(App):
         )
         def settings(c: Ctx) -> None:
             s: S = c.state
-
-            def flip(attr: str) -> Callable[[], None]:
-                return lambda: setattr(s, attr, not getattr(s, attr))
-
             c.ui.app_bar("Settings", back=c.back())
             c.ui.header("Task list")
-            c.ui.switch_row(
-                "Show completed tasks",
-                s.show_completed,
-                flip("show_completed"),
-                subtitle="In My Tasks and in lists",
-                func=c.f("completed"),
+            switch(
+                c, "Show completed tasks", "show_completed", "completed", subtitle="In My Tasks and in lists"
             )
-            c.ui.switch_row(
-                "Confirm delete",
-                s.confirm_delete,
-                flip("confirm_delete"),
-                subtitle="Ask before deleting a task",
-                func=c.f("confirm"),
-            )
+            switch(c, "Confirm delete", "confirm_delete", "confirm", subtitle="Ask before deleting a task")
             c.ui.header("New tasks")
             c.ui.row(
                 "Default priority",
@@ -352,27 +318,17 @@ class TasksApp(App):
                 buttons=buttons,
             )
 
-        @self.screen(
+        def doomed(c: Ctx) -> str:
+            n = sum(t.list_name == c.arg("name") for t in c.state.tasks)
+            return f"The list and its {n} task{'s' if n != 1 else ''} will be deleted."
+
+        confirm_dialog(
+            self,
             "delete_list",
             title="Delete list",
-            kind="dialog",
-            overlay=True,
-            funcs=[
-                ("delete", "Delete", "Delete the list and all of its tasks"),
-                ("cancel", "Cancel", "Keep the list"),
-            ],
+            confirm="Delete the list and all of its tasks",
+            cancel="Keep the list",
+            heading=lambda c: f'Delete "{c.arg("name")}"?',
+            message=doomed,
+            on_confirm=lambda c: D.delete_list(c.state, c.arg("name")),
         )
-        def delete_list(c: Ctx) -> None:
-            s: S = c.state
-            name = c.arg("name")
-            n = sum(t.list_name == name for t in s.tasks)
-
-            def confirm() -> None:
-                D.delete_list(s, name)
-                c.pop()
-
-            c.ui.dialog(
-                f'Delete "{name}"?',
-                message=f"The list and its {n} task{'s' if n != 1 else ''} will be deleted.",
-                buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("delete"))],
-            )

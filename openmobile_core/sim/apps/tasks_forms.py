@@ -15,31 +15,12 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import tasks_data as D
 from openmobile_core.sim.apps.tasks_data import Task, TasksState
+from openmobile_core.sim.patterns import choice_dialog, date_wheels, delete_record_dialog
 from openmobile_core.sim.views import Entry
 
 S = TasksState
-FULL_MONTHS = [
-    "January",
-    "February",
-    "March",
-    "April",
-    "May",
-    "June",
-    "July",
-    "August",
-    "September",
-    "October",
-    "November",
-    "December",
-]
-
-FULL_WEEKDAYS = ["Monday", "Tuesday", "Wednesday", "Thursday", "Friday", "Saturday", "Sunday"]
-
-
-def editor_entry(c: Ctx) -> Entry | None:
-    """The stack entry under this screen (the editor, for the picker and choice dialogs)."""
-    stack = c.phone.s.stacks[c.app.package]
-    return stack[-2] if len(stack) >= 2 else None
+FULL_MONTHS = T.MONTH_NAMES
+FULL_WEEKDAYS = T.WEEKDAY_NAMES
 
 
 def edit_args(t: Task) -> dict[str, Any]:
@@ -177,20 +158,12 @@ def register_editor(app: App) -> None:
         years = list(range(2024, 2036))
         quick = [today, today + timedelta(days=1), today + timedelta(days=7)]
 
-        def setter(key: str, base: int) -> Callable[[int], None]:
-            def change(i: int) -> None:
-                a[key] = base + i
-
-            return change
-
         def jump(i: int) -> Callable[[], None]:
             return lambda: a.update(y=quick[i].year, m=quick[i].month, d=quick[i].day)
 
         def commit(value: str | None) -> Callable[[], None]:
             def handler() -> None:
-                below = editor_entry(c)
-                if below is not None:
-                    below.args["due"] = value
+                c.set_below("due", value)
                 c.pop()
 
             return handler
@@ -211,34 +184,15 @@ def register_editor(app: App) -> None:
             func=c.f("quick"),
         )
         c.ui.spacer(30)
-        c.ui.picker(
-            "day_picker",
-            [str(i) for i in range(1, dim + 1)],
-            dd - 1,
-            setter("d", 1),
-            label="Day",
-            x=(48, 330),
-            func=c.f("day"),
-            advance=False,
-        )
-        c.ui.picker(
-            "month_picker",
-            [n[:3] for n in FULL_MONTHS],
-            m - 1,
-            setter("m", 1),
-            label="Month",
-            x=(330, 750),
-            func=c.f("month"),
-            advance=False,
-        )
-        c.ui.picker(
-            "year_picker",
-            [str(v) for v in years],
-            years.index(y) if y in years else 0,
-            setter("y", years[0]),
-            label="Year",
-            x=(750, 1032),
-            func=c.f("year"),
+        date_wheels(
+            c,
+            day=dd,
+            month=m,
+            year=y,
+            days=dim,
+            months=[n[:3] for n in FULL_MONTHS],
+            years=years,
+            change=a.__setitem__,
         )
         c.ui.spacer(40)
         c.ui.buttons(
@@ -250,51 +204,39 @@ def register_editor(app: App) -> None:
         )
 
 
+def _choice(
+    app: App,
+    screen: str,
+    title: str,
+    options: Callable[[Ctx], list[tuple[str, Any]]],
+    key: str,
+    default_attr: str,
+    what: str,
+) -> None:
+    """A single-choice dialog writing the editor's ``key`` arg, or ``default_attr`` of the state
+    when opened from settings (``target="default"``) or when ``key`` is empty."""
+
+    def editor(c: Ctx) -> Entry | None:
+        below = c.entry_below()
+        return None if c.arg("target") != "task" else below
+
+    def current(c: Ctx) -> Any:
+        below = editor(c)
+        return getattr(c.state, default_attr) if below is None else below.args.get(key)
+
+    def choose(c: Ctx, value: Any) -> None:
+        below = editor(c)
+        if below is None:
+            setattr(c.state, default_attr, value)
+        else:
+            below.args[key] = value
+
+    choice_dialog(app, screen, title=title, options=options, current=current, choose=choose, what=what)
+
+
 def register_dialogs(app: App) -> None:
-    def choice(
-        screen: str,
-        title: str,
-        options: Callable[[Ctx], list[tuple[str, Any]]],
-        key: str,
-        default_attr: str,
-        what: str,
-    ) -> None:
-        """A single-choice dialog writing the editor's ``key`` arg, or ``default_attr`` of the state
-        when opened from settings (``target="default"``) or when ``key`` is empty."""
-
-        @app.screen(
-            screen,
-            title=title,
-            kind="dialog",
-            overlay=True,
-            funcs=[("option", title, f"Choose {what}"), ("cancel", "Cancel", "Close without changing")],
-        )
-        def dialog(c: Ctx) -> None:
-            s: S = c.state
-            below = editor_entry(c)
-            to_state = c.arg("target") != "task" or below is None
-
-            def pick(value: Any) -> Callable[[], None]:
-                def handler() -> None:
-                    if to_state:
-                        setattr(s, default_attr, value)
-                    else:
-                        below.args[key] = value
-                    c.pop()
-
-                return handler
-
-            opts = options(c)
-            values = [v for _, v in opts]
-            current = getattr(s, default_attr) if to_state else below.args.get(key)
-            c.ui.dialog(
-                title,
-                items=[(label, pick(v), c.f("option")) for label, v in opts],
-                choice=values.index(current) if current in values else -1,
-                buttons=[("Cancel", c.back(), c.f("cancel"))],
-            )
-
-    choice(
+    _choice(
+        app,
         "priority",
         "Priority",
         lambda c: [(D.PRIORITY_LABELS[p], p) for p in D.PRIORITIES],
@@ -302,7 +244,8 @@ def register_dialogs(app: App) -> None:
         "default_priority",
         "the task's priority",
     )
-    choice(
+    _choice(
+        app,
         "list_choice",
         "List",
         lambda c: [(n, n) for n in c.state.lists],
@@ -310,7 +253,8 @@ def register_dialogs(app: App) -> None:
         "default_list",
         "the task list",
     )
-    choice(
+    _choice(
+        app,
         "sort",
         "Sort",
         lambda c: [(D.SORT_LABELS[k], k) for k in D.SORTS],
@@ -318,29 +262,10 @@ def register_dialogs(app: App) -> None:
         "sort",
         "how tasks are ordered: by due date, priority or title",
     )
-
-    @app.screen(
+    delete_record_dialog(
+        app,
         "delete",
-        title="Delete task",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("delete", "Delete", "Delete the task for good"),
-            ("cancel", "Cancel", "Keep the task"),
-        ],
+        noun="task",
+        find=lambda c: D.find(c.state, c.arg("id")),
+        records=lambda c: c.state.tasks,
     )
-    def delete(c: Ctx) -> None:
-        s: S = c.state
-        task = D.find(s, c.arg("id"))
-
-        def confirm() -> None:
-            if task is not None and task in s.tasks:
-                s.tasks.remove(task)
-            c.pop()
-            c.pop()
-
-        c.ui.dialog(
-            "Delete task?",
-            message=f'"{task.title}" will be deleted.' if task else "This task no longer exists.",
-            buttons=[("Cancel", c.back(), c.f("cancel")), ("Delete", confirm, c.f("delete"))],
-        )

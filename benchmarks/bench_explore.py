@@ -33,8 +33,16 @@ def throughput(devices: int, sessions: int, steps: int, latency_scale: float) ->
 
         def work(i: int) -> None:
             dev = SimDevice(f"sim-{i}", seed=i, config=SimConfig(latency=True, latency_scale=latency_scale))
-            explore_app(store, dev, run_id="bench", app=apps[i % len(apps)], session_indices=range(sessions),
-                        run_seed=1, cfg=cfg, text=TEXT)
+            explore_app(
+                store,
+                dev,
+                run_id="bench",
+                app=apps[i % len(apps)],
+                session_indices=range(sessions),
+                run_seed=1,
+                cfg=cfg,
+                text=TEXT,
+            )
 
         threads = [threading.Thread(target=work, args=(i,)) for i in range(devices)]
         start = time.perf_counter()
@@ -52,8 +60,16 @@ def coverage(policy: str, sessions: int, steps: int) -> tuple[int, int]:
         cfg = ExploreConfig(steps=steps, policy=policy)
         dev = SimDevice("sim-0", seed=0)
         for app in user_packages():
-            explore_app(store, dev, run_id="cov", app=app, session_indices=range(sessions), run_seed=3, cfg=cfg,
-                        text=TEXT)
+            explore_app(
+                store,
+                dev,
+                run_id="cov",
+                app=app,
+                session_indices=range(sessions),
+                run_seed=3,
+                cfg=cfg,
+                text=TEXT,
+            )
         states = ExplorationRepo(store).gt_states("cov")
         return len({template_of(s) for s in states}), sessions * steps * len(user_packages())
 

@@ -43,18 +43,25 @@ def explore_flow(
     ``config`` is the effective configuration (as JSON data) read by the entry point; the other
     parameters override it. Shards already done are skipped unless ``force``.
     """
-    settings = Settings.model_validate(config or {}).with_overrides({
-        "explore.sessions_per_app": sessions_per_app, "explore.steps": steps, "explore.policy": policy,
-        "devices.spec": devices, "seed": seed,
-    })
+    settings = Settings.model_validate(config or {}).with_overrides(
+        {
+            "explore.sessions_per_app": sessions_per_app,
+            "explore.steps": steps,
+            "explore.policy": policy,
+            "devices.spec": devices,
+            "seed": seed,
+        }
+    )
     explore = settings.explore
     targets = resolve_apps(apps if apps is not None else explore.apps)
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     runs.ensure_run(run, settings.model_dump(mode="json"), settings.seed)
     pool = pool_for(settings.devices, settings.seed)
-    print(f"explore run {run}: {len(targets)} apps × {explore.sessions_per_app} sessions × "
-          f"{explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), policy {explore.policy}")
+    print(
+        f"explore run {run}: {len(targets)} apps × {explore.sessions_per_app} sessions × "
+        f"{explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), policy {explore.policy}"
+    )
     futures = {}
     skipped = []
     for app in targets:
@@ -66,8 +73,10 @@ def explore_flow(
             continue
         futures[app] = explore_app_task.with_options(
             retries=settings.orchestration.retries,
-            retry_delay_seconds=[settings.orchestration.retry_delay * 2**i
-                                 for i in range(max(1, settings.orchestration.retries))],
+            retry_delay_seconds=[
+                settings.orchestration.retry_delay * 2**i
+                for i in range(max(1, settings.orchestration.retries))
+            ],
         ).submit(run, app, shard, explore.sessions_per_app, settings)
 
     summary = collect(STAGE, run, futures, skipped)
@@ -75,9 +84,16 @@ def explore_flow(
     rows = []
     for app in targets:
         r = stats.get(app, {})
-        rows.append({"app": app, "status": "failed" if app in summary.failed else "done",
-                     "sessions": r.get("sessions", 0), "transitions": r.get("transitions", 0),
-                     "distinct elements": r.get("distinct_elements", 0), "left app": r.get("left_app", 0),
-                     "failures": summary.failed.get(app, "")[:200]})
+        rows.append(
+            {
+                "app": app,
+                "status": "failed" if app in summary.failed else "done",
+                "sessions": r.get("sessions", 0),
+                "transitions": r.get("transitions", 0),
+                "distinct elements": r.get("distinct_elements", 0),
+                "left app": r.get("left_app", 0),
+                "failures": summary.failed.get(app, "")[:200],
+            }
+        )
     publish_table(STAGE, run, rows)
     return summary.as_dict()

@@ -19,8 +19,13 @@ class StageSummary:
     skipped: list[str] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"stage": self.stage, "run": self.run, "done": self.done, "failed": self.failed,
-                "skipped": self.skipped}
+        return {
+            "stage": self.stage,
+            "run": self.run,
+            "done": self.done,
+            "failed": self.failed,
+            "skipped": self.skipped,
+        }
 
 
 def artifact_key(*parts: str) -> str:
@@ -33,8 +38,11 @@ def collect(stage: str, run: str, futures: dict[str, PrefectFuture], skipped: li
     shard (its status is in the store and in the summary)."""
     summary = StageSummary(stage, run, skipped=list(skipped))
     total = len(futures) or 1
-    progress_id = create_progress_artifact(progress=0.0, key=artifact_key(stage, run, "progress"),
-                                           description=f"{stage} shards finished for run {run}")
+    progress_id = create_progress_artifact(
+        progress=0.0,
+        key=artifact_key(stage, run, "progress"),
+        description=f"{stage} shards finished for run {run}",
+    )
     by_future = {f: name for name, f in futures.items()}
     for i, future in enumerate(as_completed(list(futures.values())), start=1):
         name = by_future[future]
@@ -48,5 +56,8 @@ def collect(stage: str, run: str, futures: dict[str, PrefectFuture], skipped: li
 
 def publish_table(stage: str, run: str, rows: list[dict[str, Any]]) -> None:
     if rows:
-        create_table_artifact(table=rows, key=artifact_key(stage, run, "apps"),
-                              description=f"{stage}: one row per app for run {run}")
+        create_table_artifact(
+            table=rows,
+            key=artifact_key(stage, run, "apps"),
+            description=f"{stage}: one row per app for run {run}",
+        )

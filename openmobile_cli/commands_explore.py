@@ -45,15 +45,22 @@ def run_explore(settings: Settings, run: str, apps: list[str], sessions: int, fo
 
     total = len(apps) * sessions
     with follow(f"explore {run}", total, lambda: _count_sessions(settings, run)):
-        return explore_flow(run=run, apps=apps, sessions_per_app=sessions, config=settings.model_dump(mode="json"),
-                            force=force)
+        return explore_flow(
+            run=run,
+            apps=apps,
+            sessions_per_app=sessions,
+            config=settings.model_dump(mode="json"),
+            force=force,
+        )
 
 
 def register(app: typer.Typer) -> None:
     @app.command()
     def explore(
         ctx: typer.Context,
-        devices: Annotated[str | None, typer.Option(help="device pool: sim:N, adb:SERIAL,…, adb:auto")] = None,
+        devices: Annotated[
+            str | None, typer.Option(help="device pool: sim:N, adb:SERIAL,…, adb:auto")
+        ] = None,
         apps: Annotated[
             str | None, typer.Option(help="'all' or comma-separated packages (default: explore.apps)")
         ] = None,
@@ -66,10 +73,14 @@ def register(app: typer.Typer) -> None:
         """Explore apps on the device pool and record screen–action–screen transitions."""
         from flows.explore import resolve_apps
 
-        settings = ctx_of(ctx).settings(**{
-            "devices.spec": devices, "explore.sessions_per_app": sessions, "explore.steps": steps,
-            "explore.policy": policy,
-        })
+        settings = ctx_of(ctx).settings(
+            **{
+                "devices.spec": devices,
+                "explore.sessions_per_app": sessions,
+                "explore.steps": steps,
+                "explore.policy": policy,
+            }
+        )
         try:
             targets = resolve_apps(apps or settings.explore.apps)
             summary = run_explore(settings, run, targets, settings.explore.sessions_per_app, force)
@@ -120,7 +131,9 @@ def register(app: typer.Typer) -> None:
 
 def _rerun_explore(settings: Settings, run: str, shards: list) -> dict:
     params = shards[0].params
-    settings = settings.with_overrides({"explore.steps": params.get("steps"), "explore.policy": params.get("policy")})
+    settings = settings.with_overrides(
+        {"explore.steps": params.get("steps"), "explore.policy": params.get("policy")}
+    )
     sessions = int(params.get("sessions", settings.explore.sessions_per_app))
     return run_explore(settings, run, [s.app for s in shards], sessions, force=True)
 

@@ -60,7 +60,9 @@ def register(app: typer.Typer) -> None:
         except ConfigError as exc:
             raise fail(exc, 2) from None
         # No store: a check must work while a flow holds the database, and it caches nothing.
-        client = ModelClient(settings.models, api_keys=keys, retry=RetryPolicy(**settings.models.retry.model_dump()))
+        client = ModelClient(
+            settings.models, api_keys=keys, retry=RetryPolicy(**settings.models.retry.model_dump())
+        )
         try:
             result = client.run_detailed(PING, PingInput(), role=role, use_cache=False)
         except OpenMobileError as exc:

@@ -15,8 +15,14 @@ from openmobile_cli.context import console
 def follow(description: str, total: int, done: Callable[[], int], interval: float = 0.5) -> Iterator[None]:
     """Show ``done()`` of ``total`` until the block exits; polling errors only pause the bar."""
     stop = threading.Event()
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  console=console, transient=False) as progress:
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=False,
+    ) as progress:
         task = progress.add_task(description, total=total)
 
         def poll() -> None:

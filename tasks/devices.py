@@ -20,5 +20,7 @@ def leased_device(settings: Settings) -> Iterator[Device]:
     with contextlib.ExitStack() as stack:
         if settings.orchestration.global_concurrency:
             # strict: a limit that does not exist on the server is an error, not a silent no-op.
-            stack.enter_context(concurrency(pool.concurrency_name, occupy=1, timeout_seconds=timeout, strict=True))
+            stack.enter_context(
+                concurrency(pool.concurrency_name, occupy=1, timeout_seconds=timeout, strict=True)
+            )
         yield stack.enter_context(pool.lease(timeout=timeout))

@@ -15,7 +15,12 @@ from tasks.runtime import store_for, text_source_for
 from tasks.shards import shard_attempt
 
 
-@task(name="explore-app", cache_policy=NO_CACHE, retry_condition_fn=retry_if_transient, task_run_name="explore:{app}")
+@task(
+    name="explore-app",
+    cache_policy=NO_CACHE,
+    retry_condition_fn=retry_if_transient,
+    task_run_name="explore:{app}",
+)
 def explore_app_task(run_id: str, app: str, shard_id: str, sessions: int, settings: Settings) -> dict:
     store = store_for(settings.data_dir)
     with shard_attempt(store, shard_id), leased_device(settings) as device:

@@ -53,6 +53,7 @@ def observe(device: Device, stable_timeout: float, retries: int = 2) -> Observat
         shot = device.screenshot()
         fg = device.foreground()
         gt = device.ground_truth()
-        return Observation(shot, xml, elements, fg.package, fg.activity, gt.state_id if gt else None,
-                           device.screen_size())
+        return Observation(
+            shot, xml, elements, fg.package, fg.activity, gt.state_id if gt else None, device.screen_size()
+        )
     raise HierarchyParseError(f"hierarchy stayed malformed after {retries + 1} reads: {last}", transient=True)

@@ -100,6 +100,7 @@ class Frontier:
             key = f"{kind}@{screen}"
             if key not in memory.blacklist:
                 options.append((key, Move(kind), None))
+
         # Elements before scroll/back at equal try counts: leaving a screen early wastes the budget.
         def rank(option: tuple[str, Move | None, UIElement | None]) -> tuple[int, bool]:
             return (memory.tried[option[0]], option[2] is None)

@@ -61,8 +61,9 @@ def _scroll_box(obs: Observation) -> tuple[int, int, int, int]:
     return (0, h // 5, w, h * 4 // 5)
 
 
-def perform(device: Device, move: Move, obs: Observation, app: str, text: TextSource,
-            rng: random.Random) -> Action:
+def perform(
+    device: Device, move: Move, obs: Observation, app: str, text: TextSource, rng: random.Random
+) -> Action:
     """Carry out ``move`` and return the mobile_use action that describes it."""
     size = obs.size
     if move.kind in ("click", "long_press", "type"):
@@ -115,11 +116,22 @@ def run_session(
     def add_obs(o: Observation) -> str:
         oid = observation_id(sid, len(observations))
         sha = blobs.put(o.screenshot, "png")
-        observations.append({
-            "id": oid, "run_id": spec.run_id, "session_id": sid, "app": spec.app, "step": len(observations),
-            "screenshot_sha": sha, "hierarchy": o.hierarchy, "package": o.package, "activity": o.activity,
-            "width": o.size[0], "height": o.size[1], "gt_state_id": o.gt_state_id,
-        })
+        observations.append(
+            {
+                "id": oid,
+                "run_id": spec.run_id,
+                "session_id": sid,
+                "app": spec.app,
+                "step": len(observations),
+                "screenshot_sha": sha,
+                "hierarchy": o.hierarchy,
+                "package": o.package,
+                "activity": o.activity,
+                "width": o.size[0],
+                "height": o.size[1],
+                "gt_state_id": o.gt_state_id,
+            }
+        )
         return oid
 
     current_id = add_obs(obs)
@@ -132,23 +144,35 @@ def run_session(
         left = after.package != spec.app
         after_id = add_obs(after)
         element = move.element
-        transitions.append({
-            "id": transition_id(sid, step), "run_id": spec.run_id, "session_id": sid, "app": spec.app,
-            "step": step, "from_observation_id": current_id, "to_observation_id": after_id,
-            "action": action.to_json(), "action_type": move.kind,
-            "target_signature": element.signature() if element else None,
-            "target_label": element.label if element else None,
-            "target_class": element.class_name if element else None,
-            "target_bounds": element.bounds.to_string() if element else None,
-            "changed": changed, "left_app": left,
-        })
+        transitions.append(
+            {
+                "id": transition_id(sid, step),
+                "run_id": spec.run_id,
+                "session_id": sid,
+                "app": spec.app,
+                "step": step,
+                "from_observation_id": current_id,
+                "to_observation_id": after_id,
+                "action": action.to_json(),
+                "action_type": move.kind,
+                "target_signature": element.signature() if element else None,
+                "target_label": element.label if element else None,
+                "target_class": element.class_name if element else None,
+                "target_bounds": element.bounds.to_string() if element else None,
+                "changed": changed,
+                "left_app": left,
+            }
+        )
         key = element.signature() if element else Frontier.pseudo_key(move, obs)
         memory.tried[key] += 1
         if not changed:
             memory.blacklist.add(key)
             new_blacklist[key] = {
-                "id": stable_id("bl", spec.run_id, spec.app, key), "run_id": spec.run_id, "app": spec.app,
-                "signature": key, "label": element.label if element else move.kind,
+                "id": stable_id("bl", spec.run_id, spec.app, key),
+                "run_id": spec.run_id,
+                "app": spec.app,
+                "signature": key,
+                "label": element.label if element else move.kind,
             }
         changed_count += changed
         if left:
@@ -160,9 +184,16 @@ def run_session(
         if on_step is not None:
             on_step(step)
     session_row = {
-        "id": sid, "run_id": spec.run_id, "shard_id": spec.shard_id, "app": spec.app,
-        "session_index": spec.index, "seed": spec.seed, "policy": policy_name or policy.name,
-        "device_serial": device.serial, "steps": spec.steps, "left_app_count": left_count,
+        "id": sid,
+        "run_id": spec.run_id,
+        "shard_id": spec.shard_id,
+        "app": spec.app,
+        "session_index": spec.index,
+        "seed": spec.seed,
+        "policy": policy_name or policy.name,
+        "device_serial": device.serial,
+        "steps": spec.steps,
+        "left_app_count": left_count,
     }
     record = SessionRecord(session_row, observations, transitions, list(new_blacklist.values()))
     return record, SessionStats(spec.steps, changed_count, left_count, len(new_blacklist))

@@ -47,7 +47,9 @@ def explore_app(
         if index in done:
             continue
         spec = SessionSpec(run_id, app, index, cfg.steps, run_seed, shard_id)
-        record, stats = run_session(device, spec, policy, memory, text, store.blobs, stable_timeout=stable_timeout)
+        record, stats = run_session(
+            device, spec, policy, memory, text, store.blobs, stable_timeout=stable_timeout
+        )
         repo.write_session(record)
         ran += 1
         transitions += len(record.transitions)

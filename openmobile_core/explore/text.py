@@ -12,7 +12,9 @@ from openmobile_core.ui.element import UIElement
 class RoleTextSource:
     """Builds the field's request (hints, nearby labels, a seed from the session's rng) and asks ``ask``."""
 
-    def __init__(self, ask: Callable[[TextInputRequest], str], app_names: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, ask: Callable[[TextInputRequest], str], app_names: dict[str, str] | None = None
+    ) -> None:
         self.ask = ask
         self.app_names = app_names or {}
 

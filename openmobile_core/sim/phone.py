@@ -441,7 +441,6 @@ class Phone:
         return dump(self.frame())
 
 
-
 def _rng(seed: int, package: str, session: int) -> random.Random:
     # A string seed is hashed with SHA-512 by random.Random: stable across processes and platforms.
     return random.Random(f"{seed}:{package}:{session}")

@@ -52,29 +52,39 @@ class ExplorationRepo:
             self.store.upsert("sessions", [record.session], cur=cur)
 
     def done_sessions(self, run_id: str, app: str) -> set[int]:
-        rows = self.store.cursor().execute(
-            "SELECT session_index FROM sessions WHERE run_id = ? AND app = ?", [run_id, app]
-        ).fetchall()
+        rows = (
+            self.store.cursor()
+            .execute("SELECT session_index FROM sessions WHERE run_id = ? AND app = ?", [run_id, app])
+            .fetchall()
+        )
         return {r[0] for r in rows}
 
     def blacklist(self, run_id: str, app: str) -> set[str]:
-        rows = self.store.cursor().execute(
-            "SELECT signature FROM blacklist WHERE run_id = ? AND app = ?", [run_id, app]
-        ).fetchall()
+        rows = (
+            self.store.cursor()
+            .execute("SELECT signature FROM blacklist WHERE run_id = ? AND app = ?", [run_id, app])
+            .fetchall()
+        )
         return {r[0] for r in rows}
 
     def tried_counts(self, run_id: str, app: str) -> Counter[str]:
-        rows = self.store.cursor().execute(
-            "SELECT target_signature, count(*) FROM transitions WHERE run_id = ? AND app = ? "
-            "AND target_signature IS NOT NULL GROUP BY target_signature",
-            [run_id, app],
-        ).fetchall()
+        rows = (
+            self.store.cursor()
+            .execute(
+                "SELECT target_signature, count(*) FROM transitions WHERE run_id = ? AND app = ? "
+                "AND target_signature IS NOT NULL GROUP BY target_signature",
+                [run_id, app],
+            )
+            .fetchall()
+        )
         return Counter({r[0]: r[1] for r in rows})
 
     def app_summary(self, run_id: str) -> list[dict[str, Any]]:
         """Per app: sessions, observations, transitions, distinct elements acted on, left-app count."""
-        rows = self.store.cursor().execute(
-            """
+        rows = (
+            self.store.cursor()
+            .execute(
+                """
             SELECT s.app,
                    count(DISTINCT s.id) AS sessions,
                    (SELECT count(*) FROM observations o WHERE o.run_id = s.run_id AND o.app = s.app),
@@ -86,22 +96,36 @@ class ExplorationRepo:
                      WHERE o.run_id = s.run_id AND o.app = s.app)
             FROM sessions s WHERE s.run_id = ? GROUP BY s.app, s.run_id ORDER BY s.app
             """,
-            [run_id],
-        ).fetchall()
-        keys = ("app", "sessions", "observations", "transitions", "distinct_elements", "left_app", "gt_states")
+                [run_id],
+            )
+            .fetchall()
+        )
+        keys = (
+            "app",
+            "sessions",
+            "observations",
+            "transitions",
+            "distinct_elements",
+            "left_app",
+            "gt_states",
+        )
         return [dict(zip(keys, r, strict=True)) for r in rows]
 
     def transitions_with_blobs(self, run_id: str) -> list[tuple[str, str, str, str]]:
         """(transition id, from sha, to sha, app) for integrity checks."""
-        return self.store.cursor().execute(
-            """
+        return (
+            self.store.cursor()
+            .execute(
+                """
             SELECT t.id, a.screenshot_sha, b.screenshot_sha, t.app FROM transitions t
             LEFT JOIN observations a ON a.id = t.from_observation_id
             LEFT JOIN observations b ON b.id = t.to_observation_id
             WHERE t.run_id = ?
             """,
-            [run_id],
-        ).fetchall()
+                [run_id],
+            )
+            .fetchall()
+        )
 
     def gt_states(self, run_id: str, app: str | None = None) -> set[str]:
         sql = "SELECT DISTINCT gt_state_id FROM observations WHERE run_id = ? AND gt_state_id IS NOT NULL"

@@ -261,8 +261,12 @@ def _embeddings(body: dict[str, Any]) -> dict[str, Any]:
     for i, text in enumerate(texts):
         digest = hashlib.sha256(str(text).encode()).digest()
         data.append({"object": "embedding", "index": i, "embedding": [b / 255 - 0.5 for b in digest[:16]]})
-    return {"object": "list", "data": data, "model": body.get("model", "fake"),
-            "usage": {"prompt_tokens": len(texts), "total_tokens": len(texts)}}
+    return {
+        "object": "list",
+        "data": data,
+        "model": body.get("model", "fake"),
+        "usage": {"prompt_tokens": len(texts), "total_tokens": len(texts)},
+    }
 
 
 def _error_body(message: str, status: int) -> str:

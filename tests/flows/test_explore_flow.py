@@ -50,8 +50,14 @@ def test_explore_flow_one_task_run_per_shard_and_idempotent(prefect_server, data
     from flows.explore import explore_flow
 
     settings = _settings(data_dir, devices={"spec": "sim:2"})
-    state = explore_flow(run="r1", apps=APPS, sessions_per_app=2, steps=4, config=settings.model_dump(mode="json"),
-                         return_state=True)
+    state = explore_flow(
+        run="r1",
+        apps=APPS,
+        sessions_per_app=2,
+        steps=4,
+        config=settings.model_dump(mode="json"),
+        return_state=True,
+    )
     summary = state.result()
     assert sorted(summary["done"]) == sorted(APPS) and not summary["failed"], summary
     store = store_for(data_dir)
@@ -66,7 +72,9 @@ def test_explore_flow_one_task_run_per_shard_and_idempotent(prefect_server, data
     shards = RunRepo(store).shards(run_id="r1", stage="explore")
     assert {s.status for s in shards} == {"done"} and all(s.flow_run_id for s in shards)
     before = store.table_counts()
-    again = explore_flow(run="r1", apps=APPS, sessions_per_app=2, steps=4, config=settings.model_dump(mode="json"))
+    again = explore_flow(
+        run="r1", apps=APPS, sessions_per_app=2, steps=4, config=settings.model_dump(mode="json")
+    )
     assert sorted(again["skipped"]) == sorted(APPS)
     assert store.table_counts() == before
 
@@ -78,8 +86,19 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
         "devices:\n  spec: sim:2\n  sim:\n    disconnect_rate: 0.2\n"
     )
     runner = CliRunner()
-    args = ["--config", str(cfg), "explore", "--apps", ",".join(APPS), "--sessions", "3", "--steps", "5",
-            "--run", "r1"]
+    args = [
+        "--config",
+        str(cfg),
+        "explore",
+        "--apps",
+        ",".join(APPS),
+        "--sessions",
+        "3",
+        "--steps",
+        "5",
+        "--run",
+        "r1",
+    ]
     result = runner.invoke(app, args)
     assert result.exit_code == 1, result.output
     assert "failed" in result.output and "rerun --failed" in result.output
@@ -90,9 +109,13 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
     assert failed and all("Disconnected" in (r["last_error"] or "") for r in failed)
     store = store_for(data_dir)
     # No half-written session: every transition belongs to a complete session.
-    orphans = store.cursor().execute(
-        "SELECT count(*) FROM transitions t WHERE NOT EXISTS (SELECT 1 FROM sessions s WHERE s.id = t.session_id)"
-    ).fetchone()[0]
+    orphans = (
+        store.cursor()
+        .execute(
+            "SELECT count(*) FROM transitions t WHERE NOT EXISTS (SELECT 1 FROM sessions s WHERE s.id = t.session_id)"
+        )
+        .fetchone()[0]
+    )
     assert orphans == 0
     close_all()
     healthy = tmp_path / "healthy.yaml"
@@ -100,8 +123,9 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
     result = runner.invoke(app, ["--config", str(healthy), "rerun", "--failed", "--run", "r1"])
     assert result.exit_code == 0, result.output
     close_all()
-    rows = __import__("json").loads(runner.invoke(app, ["--data-dir", str(data_dir), "status", "--run", "r1",
-                                                         "--json"]).output)
+    rows = __import__("json").loads(
+        runner.invoke(app, ["--data-dir", str(data_dir), "status", "--run", "r1", "--json"]).output
+    )
     assert {r["status"] for r in rows} == {"done"}
     store = store_for(data_dir)
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary("r1")}
@@ -114,8 +138,11 @@ def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir)
 
     from flows.explore import explore_flow
 
-    settings = _settings(data_dir, devices={"spec": "sim:2"},
-                         orchestration={"retries": 0, "retry_delay": 0, "global_concurrency": True})
+    settings = _settings(
+        data_dir,
+        devices={"spec": "sim:2"},
+        orchestration={"retries": 0, "retry_delay": 0, "global_concurrency": True},
+    )
     config = settings.model_dump(mode="json")
     # strict: without the limit on the server the shard fails loudly instead of running unbounded.
     summary = explore_flow(run="gcl", apps=APPS[:1], sessions_per_app=1, steps=2, config=config)
@@ -124,7 +151,9 @@ def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir)
 
     async def create() -> None:
         async with get_client() as client:
-            await client.create_global_concurrency_limit(GlobalConcurrencyLimitCreate(name="devices-sim-2", limit=2))
+            await client.create_global_concurrency_limit(
+                GlobalConcurrencyLimitCreate(name="devices-sim-2", limit=2)
+            )
 
     asyncio.run(create())
     summary = explore_flow(run="gcl", apps=APPS[:2], sessions_per_app=1, steps=2, config=config)

@@ -83,9 +83,12 @@ def test_session_records_consistent_rows(data_dir):
         ExplorationRepo(store).write_session(record)
         assert store.count("transitions") == 10
         # Same spec on another device gives the same rows (the session's seed drives the phone).
-        record2, _ = run_session(SimDevice("sim-9", seed=99), spec, RandomWalk(ExploreConfig()), AppMemory(),
-                                 TEXT, store.blobs)
-        assert [o["screenshot_sha"] for o in record2.observations] == [o["screenshot_sha"] for o in record.observations]
+        record2, _ = run_session(
+            SimDevice("sim-9", seed=99), spec, RandomWalk(ExploreConfig()), AppMemory(), TEXT, store.blobs
+        )
+        assert [o["screenshot_sha"] for o in record2.observations] == [
+            o["screenshot_sha"] for o in record.observations
+        ]
 
 
 def test_disconnect_mid_session_writes_nothing_and_resume_completes(data_dir):
@@ -94,25 +97,53 @@ def test_disconnect_mid_session_writes_nothing_and_resume_completes(data_dir):
         cfg = ExploreConfig(steps=10)
         with pytest.raises(DeviceDisconnectedError):
             for _ in range(20):  # some session eventually loses the device
-                explore_app(store, flaky, run_id="r1", app=SETTINGS, session_indices=range(6), run_seed=1,
-                            cfg=cfg, text=TEXT)
+                explore_app(
+                    store,
+                    flaky,
+                    run_id="r1",
+                    app=SETTINGS,
+                    session_indices=range(6),
+                    run_seed=1,
+                    cfg=cfg,
+                    text=TEXT,
+                )
         repo = ExplorationRepo(store)
         done = repo.done_sessions("r1", SETTINGS)
         # No half-written session: every transition belongs to a complete session row.
-        orphan = store.cursor().execute(
-            "SELECT count(*) FROM transitions t WHERE NOT EXISTS (SELECT 1 FROM sessions s WHERE s.id = t.session_id)"
-        ).fetchone()[0]
+        orphan = (
+            store.cursor()
+            .execute(
+                "SELECT count(*) FROM transitions t WHERE NOT EXISTS (SELECT 1 FROM sessions s WHERE s.id = t.session_id)"
+            )
+            .fetchone()[0]
+        )
         assert orphan == 0 and store.count("transitions") == 10 * len(done)
         healthy = SimDevice("sim-1", seed=0)
-        result = explore_app(store, healthy, run_id="r1", app=SETTINGS, session_indices=range(6), run_seed=1,
-                             cfg=cfg, text=TEXT)
+        result = explore_app(
+            store,
+            healthy,
+            run_id="r1",
+            app=SETTINGS,
+            session_indices=range(6),
+            run_seed=1,
+            cfg=cfg,
+            text=TEXT,
+        )
         assert result.sessions_skipped == len(done)
         hits = store.cursor().execute("SELECT max(hits) FROM blacklist").fetchone()[0]
         assert hits is not None and hits > 1  # several sessions found the same dead element
         assert repo.done_sessions("r1", SETTINGS) == set(range(6))
         before = store.table_counts()
-        explore_app(store, healthy, run_id="r1", app=SETTINGS, session_indices=range(6), run_seed=1, cfg=cfg,
-                    text=TEXT)
+        explore_app(
+            store,
+            healthy,
+            run_id="r1",
+            app=SETTINGS,
+            session_indices=range(6),
+            run_seed=1,
+            cfg=cfg,
+            text=TEXT,
+        )
         assert store.table_counts() == before
 
 
@@ -121,7 +152,8 @@ def test_leaving_the_app_is_recorded_and_relaunched(data_dir):
         dev = SimDevice("sim-0", seed=0)
         # Back-only walk leaves Settings from its main screen.
         cfg = ExploreConfig(element_weight=0, scroll_weight=0, back_weight=1, steps=4)
-        record, stats = run_session(dev, SessionSpec("r1", SETTINGS, 0, 4, 3), RandomWalk(cfg), AppMemory(), TEXT,
-                                    store.blobs)
+        record, stats = run_session(
+            dev, SessionSpec("r1", SETTINGS, 0, 4, 3), RandomWalk(cfg), AppMemory(), TEXT, store.blobs
+        )
         assert stats.left_app == 4 and all(t["left_app"] for t in record.transitions)
         assert len(record.observations) == 1 + 2 * 4  # each exit: outside screen + relaunched screen

@@ -58,8 +58,9 @@ def test_settings_choose_the_litellm_embedder(tmp_path, monkeypatch):
 def test_retry_backoff_comes_from_the_config(tmp_path):
     from tasks.runtime import client_for
 
-    settings = Settings.model_validate({"data_dir": str(tmp_path),
-                                        "models": {"retry": {"base_delay": 0.25, "max_delay": 3}}})
+    settings = Settings.model_validate(
+        {"data_dir": str(tmp_path), "models": {"retry": {"base_delay": 0.25, "max_delay": 3}}}
+    )
     try:
         policy = client_for(settings)._caller.retry
         assert (policy.base_delay, policy.max_delay) == (0.25, 3.0)

@@ -9,6 +9,7 @@ from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.sharding import collect, publish_table
 from openmobile_core.config import Settings
+from openmobile_core.memory.build import ALL_APPS
 from openmobile_core.store.memory import MemoryRepo
 from openmobile_core.store.runs import RunRepo
 from tasks.memory import memory_app_task
@@ -21,18 +22,18 @@ STAGE = "memory"
 def memory_flow(
     run: str, apps: list[str] | None = None, config: dict[str, Any] | None = None
 ) -> dict[str, Any]:
-    """Build the global environment memory of ``run`` for ``apps`` (default: every explored app).
+    """Build the global environment memory of ``run`` for ``apps`` (default: every explored app; with
+    ``memory.per_app: false`` one global shard ``*`` over the whole run).
 
     Every step is idempotent, so the flow always runs every shard: a rerun re-reads cached hashes,
     makes no model call for annotated screens and adds no rows."""
     settings = Settings.model_validate(config or {})
-    if not settings.memory.per_app:
-        raise ValueError("memory.per_app = false (global dedup) is not supported by the flow yet")
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     if runs.get_run(run) is None:
         raise ValueError(f"no run {run!r} in {settings.data_dir}: explore it first")
-    targets = apps or MemoryRepo(store).apps(run)
+    # Global dedup (memory.per_app: false) compares screens across apps, so it is one shard.
+    targets = (apps or MemoryRepo(store).apps(run)) if settings.memory.per_app else [ALL_APPS]
     print(
         f"memory run {run}: {len(targets)} app(s); annotator {settings.models.annotator.model}, "
         f"embeddings {settings.memory.embedding_model}"

@@ -9,7 +9,7 @@ from openmobile_core.config import MemoryConfig
 from openmobile_core.errors import ModelError, StoreError
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.memory.annotate import annotate_app
-from openmobile_core.memory.build import dedup_app, embed_functionalities, ensure_app_index
+from openmobile_core.memory.build import ALL_APPS, dedup_app, embed_functionalities, ensure_app_index
 from openmobile_core.memory.embed import Embedder
 from openmobile_core.memory.retrieval import Retriever, ScreenContext, load_app_memory
 from openmobile_core.sim.apps import all_apps
@@ -42,16 +42,25 @@ def app_label(package: str) -> str:
 def build_app_memory(
     store: Store, client: ModelClient, embedder: Embedder, *, run_id: str, app: str, config: MemoryConfig
 ) -> AppMemoryResult:
-    """Every step is idempotent; a screen whose annotation failed fails the shard (after the others
-    are done) so that the shard shows as failed and a rerun retries just those screens."""
-    dedup = dedup_app(store, run_id, app, config)
-    annotation = annotate_app(store, client, run_id, app, app_label(app))
-    embedded = embed_functionalities(store, run_id, app, embedder)
-    _, built = ensure_app_index(store, run_id, app, embedder.model_name)
-    if annotation.failed:
-        first = annotation.failed[0]
+    """One shard of the memory stage. ``app`` is a package (per-app dedup, the default) or ``ALL_APPS``
+    (``memory.per_app: false``: one global dedup over the run, then every app's annotation, embeddings
+    and index). Every step is idempotent; a screen whose annotation failed fails the shard after the
+    others are done, so the shard shows as failed and a rerun retries just those screens."""
+    dedup = dedup_app(store, run_id, None if app == ALL_APPS else app, config)
+    repo = MemoryRepo(store)
+    apps = sorted({c.app for c in dedup.clusters}) if app == ALL_APPS else [app]
+    annotated = embedded = 0
+    failed: list[tuple[str, str]] = []
+    built = False
+    for one in apps:
+        annotation = annotate_app(store, client, run_id, one, app_label(one))
+        annotated += annotation.annotated
+        failed += annotation.failed
+        embedded += embed_functionalities(store, run_id, one, embedder)
+        built = ensure_app_index(store, run_id, one, embedder.model_name)[1] or built
+    if failed:
         raise ModelError(
-            f"{len(annotation.failed)} screen(s) of {app} could not be annotated (first: {first[0]}: {first[1]})",
+            f"{len(failed)} screen(s) of {app} could not be annotated (first: {failed[0][0]}: {failed[0][1]})",
             transient=True,
         )
     q = dedup.quality
@@ -62,9 +71,9 @@ def build_app_memory(
         true_states=q.true_states,
         purity=q.purity,
         ari=q.ari,
-        annotated=annotation.annotated,
-        annotation_failed=len(annotation.failed),
-        functionalities=len(MemoryRepo(store).functionalities(run_id, app)),
+        annotated=annotated,
+        annotation_failed=len(failed),
+        functionalities=sum(len(repo.functionalities(run_id, one)) for one in apps),
         embedded=embedded,
         index_built=built,
     )

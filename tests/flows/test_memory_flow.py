@@ -89,7 +89,26 @@ def test_memory_cli_report_graph_show(explored, tmp_path):
     assert result.exit_code == 0, result.output
     context = json.loads(result.output)
     assert context["screen"]["id"] == screen.id and context["functionalities"]
-    assert len(context["long_term"]) <= 30 and len(context["successors"]) <= 3
+    assert 0 < len(context["long_term"]) <= 30 and len(context["successors"]) <= 3
     assert len(context["predecessors"]) <= 1
     result = runner.invoke(app, [*base, "memory", "show", "scr_nope"])
     assert result.exit_code == 1 and "no screen" in result.output
+
+
+def test_global_dedup_is_one_shard_over_the_run(explored, tmp_path):
+    import shutil
+
+    from flows.memory import memory_flow
+
+    close_all()
+    data_dir = tmp_path / "global"
+    shutil.copytree(explored.data_dir, data_dir)
+    settings = explored.model_copy(update={"data_dir": data_dir}).with_overrides({"memory.per_app": False})
+    summary = memory_flow(run="m1", config=settings.model_dump(mode="json"))
+    assert list(summary["done"]) == ["*"] and not summary["failed"], summary
+    store = store_for(data_dir)
+    screens = MemoryRepo(store).screens("m1")
+    assert {s.app for s in screens} == set(user_packages())
+    assert all(s.annotation_status == "done" for s in screens)
+    metrics = {m["name"]: m["value"] for m in RunRepo(store).metrics("m1", stage="memory") if m["app"] == "*"}
+    assert metrics["purity"] >= 0.95

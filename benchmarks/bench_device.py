@@ -19,9 +19,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from openmobile_core.config import DevicesConfig
-from openmobile_core.device.adb_server import FakeAdbServer, sim_androids
-from openmobile_core.device.pool import derive_seed
 from openmobile_core.device.sim import SimDevice
+from openmobile_core.sim.adb.server import FakeAdbServer, sim_androids
+from openmobile_core.sim.seeds import derive_seed
 
 SETTINGS = "com.android.settings"
 

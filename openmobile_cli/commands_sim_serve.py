@@ -32,7 +32,7 @@ def register_serve(sim_app: typer.Typer) -> None:
         Point clients at it with ANDROID_ADB_SERVER_PORT=PORT: adbutils and uiautomator2 then see
         the phones as emulators (u2.connect("emulator-5554")). Stops on Ctrl-C or `adb kill-server`.
         """
-        from openmobile_core.device.adb_server import FakeAdbServer, sim_androids
+        from openmobile_core.sim.adb.server import FakeAdbServer, sim_androids
 
         run_seed = seed if seed is not None else _run_seed(ctx)
         try:

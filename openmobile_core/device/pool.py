@@ -10,7 +10,6 @@ concurrency limit named ``concurrency_name`` bounds the shards (see docs/devices
 
 from __future__ import annotations
 
-import hashlib
 import re
 import threading
 import time
@@ -26,16 +25,11 @@ from openmobile_core.errors import (
     DeviceTimeoutError,
     NoDeviceAvailableError,
 )
+from openmobile_core.sim.seeds import derive_seed
 from openmobile_core.ui.hierarchy import parse_hierarchy
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 Factory = Callable[[str, int], Device]
-
-
-def derive_seed(run_seed: int, index: int) -> int:
-    """The seed of device ``index`` in a run: stable across processes, distinct per index."""
-    digest = hashlib.sha256(f"device:{run_seed}:{index}".encode()).digest()
-    return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
 @dataclass(frozen=True, slots=True)

@@ -11,9 +11,9 @@ from __future__ import annotations
 import pytest
 
 from openmobile_core.config import DevicesConfig
-from openmobile_core.device.adb_server import FakeAdbServer, sim_androids
-from openmobile_core.device.pool import derive_seed
 from openmobile_core.device.sim import SimDevice
+from openmobile_core.sim.adb.server import FakeAdbServer, sim_androids
+from openmobile_core.sim.seeds import derive_seed
 
 SEED = 7
 CALL_TIMEOUT = 3.0

@@ -22,8 +22,8 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from openmobile_core.device import adb_shell
-from openmobile_core.device.sim_android import SimAndroid
+from openmobile_core.sim.adb import shell as adb_shell
+from openmobile_core.sim.adb.android import SimAndroid
 from openmobile_core.sim.phone import LAUNCHER, Phone
 
 pytestmark = pytest.mark.network

@@ -226,8 +226,8 @@ def test_hung_server_raises_transient_timeout_within_the_call_timeout(fake_adb):
 
 def test_unreachable_server_fails_fast_without_starting_adb(no_real_adb):
     from openmobile_core.config import DevicesConfig
-    from openmobile_core.device.adb_server import FakeAdbServer
     from openmobile_core.device.u2 import U2Device
+    from openmobile_core.sim.adb.server import FakeAdbServer
 
     server = FakeAdbServer([]).start()
     port = server.port

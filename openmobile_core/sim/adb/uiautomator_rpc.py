@@ -17,8 +17,8 @@ from typing import Any, Protocol
 
 from PIL import Image
 
-from openmobile_core.device.sim_android import SimAndroid
-from openmobile_core.device.ui_selector import find, find_all
+from openmobile_core.sim.adb.android import SimAndroid
+from openmobile_core.sim.adb.ui_selector import find, find_all
 from openmobile_core.ui.element import UIElement
 
 NOT_FOUND = "androidx.test.uiautomator.UiObjectNotFoundException"

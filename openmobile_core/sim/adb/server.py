@@ -4,7 +4,7 @@ With ``ANDROID_ADB_SERVER_PORT`` pointing at it, the unmodified adbutils and uia
 see N emulators (``emulator-5554``, ``emulator-5556``, …). Wire format: a request is 4 hex digits of
 length + payload; a reply is ``OKAY`` or ``FAIL`` + 4-hex length + message. ``host:tport:serial:S``
 answers ``OKAY`` + an 8-byte little-endian transport id and the same socket then carries one device
-service: ``shell:``/``shell,v2:``/``exec:`` (``adb_shell``), ``sync:`` (``adb_sync``) or ``tcp:9008``
+service: ``shell:``/``shell,v2:``/``exec:`` (``shell``), ``sync:`` (``sync``) or ``tcp:9008``
 (HTTP to the uiautomator server of ``uiautomator_rpc``).
 
 One thread per connection, TCP_NODELAY on every socket and each reply in one write, so that no
@@ -19,11 +19,12 @@ import struct
 import threading
 from collections.abc import Iterable
 
-from openmobile_core.device import adb_shell
-from openmobile_core.device.adb_sync import serve_sync
-from openmobile_core.device.sim_android import SimAndroid
-from openmobile_core.device.uiautomator_rpc import serve_http
+from openmobile_core.sim.adb import shell
+from openmobile_core.sim.adb.android import SimAndroid
+from openmobile_core.sim.adb.sync import serve_sync
+from openmobile_core.sim.adb.uiautomator_rpc import serve_http
 from openmobile_core.sim.phone import Phone
+from openmobile_core.sim.seeds import derive_seed
 
 ADB_VERSION = 41
 FEATURES = (
@@ -40,8 +41,6 @@ def emulator_serial(index: int, base_port: int = 5554) -> str:
 
 def sim_androids(count: int, seed: int = 0) -> list[SimAndroid]:
     """``count`` simulated emulators with serials ``emulator-5554``, … and seeds derived from ``seed``."""
-    from openmobile_core.device.pool import derive_seed
-
     return [
         SimAndroid(emulator_serial(i), Phone(seed=derive_seed(seed, i)), transport_id=i + 1)
         for i in range(count)
@@ -343,11 +342,11 @@ class FakeAdbServer:
         if not command.strip():
             conn.fail("interactive shells are not supported by the simulated adb server")
             return
-        port = adb_shell.uiautomator_launch_port(command)
+        port = shell.uiautomator_launch_port(command)
         if port is not None:
             self._uiautomator(conn, device, port, v2)
             return
-        output, status = adb_shell.run(device, command)
+        output, status = shell.run(device, command)
         if v2:
             conn.okay(_packet(1, output) + _packet(3, bytes([status & 0xFF])))
         else:

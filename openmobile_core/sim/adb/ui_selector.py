@@ -11,8 +11,8 @@ import re
 from collections.abc import Callable
 from typing import Any
 
-from openmobile_core.device.sim_android import SimAndroid
 from openmobile_core.errors import HierarchyParseError
+from openmobile_core.sim.adb.android import SimAndroid
 from openmobile_core.ui.element import UIElement
 from openmobile_core.ui.hierarchy import parse_hierarchy
 

@@ -2,15 +2,15 @@
 
 Supports ``;``, ``&&``, ``||`` and ``|`` lists, ``$?`` (uiautomator2 appends ``; echo X4EXIT:$?``
 to read exit codes), ``>`` redirection into the fake file system and ``NAME=value`` prefixes; the
-commands themselves are in ``adb_commands``.
+commands themselves are in ``commands``.
 """
 
 from __future__ import annotations
 
 import shlex
 
-from openmobile_core.device.adb_commands import COMMANDS, Result, fail
-from openmobile_core.device.sim_android import UIAUTOMATOR_PORT, SimAndroid
+from openmobile_core.sim.adb.android import UIAUTOMATOR_PORT, SimAndroid
+from openmobile_core.sim.adb.commands import COMMANDS, Result, fail
 
 UIAUTOMATOR_MAIN = "com.wetest.uia2.Main"
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import struct
 from typing import Protocol
 
-from openmobile_core.device.sim_android import SimAndroid
+from openmobile_core.sim.adb.android import SimAndroid
 
 SYNC_CHUNK = 64 * 1024
 

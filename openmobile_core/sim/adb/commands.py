@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from openmobile_core.device.sim_android import LATIN_IME, SimAndroid
+from openmobile_core.sim.adb.android import LATIN_IME, SimAndroid
 from openmobile_core.sim.phone import LAUNCHER, SYSTEM
 
 KEYCODES = {"3": "home", "4": "back", "66": "enter", "82": "menu"}

@@ -83,6 +83,59 @@ def test_host_protocol_by_hand(fake_adb):
         assert _recv_exact(s, 4) == b"OKAY" and "shell_v2" in _block(s)
 
 
+def _sync(server, serial: str = "emulator-5554") -> socket.socket:
+    s = _connect(server)
+    _send(s, f"host:transport:{serial}")
+    assert _recv_exact(s, 4) == b"OKAY"
+    _send(s, "sync:")
+    assert _recv_exact(s, 4) == b"OKAY"
+    return s
+
+
+def _request(s: socket.socket, cmd: bytes, path: str, extra: bytes = b"") -> None:
+    s.sendall(cmd + struct.pack("<I", len(path)) + path.encode() + extra)
+
+
+def test_sync_v2_requests_by_hand(fake_adb):
+    """What the features promise (stat_v2, ls_v2, sendrecv_v2): the records of file_sync_protocol.h."""
+    stat_v2 = struct.Struct("<4sIQQIIIIQqqq")
+    dent_v2 = struct.Struct("<4sIQQIIIIQqqqI")
+    with _sync(fake_adb) as s:
+        _request(s, b"SND2", "/sdcard/v2/a.txt", b"SND2" + struct.pack("<II", 0o100600, 0))
+        s.sendall(b"DATA" + struct.pack("<I", 5) + b"hello" + b"DONE" + struct.pack("<I", 1_600_000_000))
+        assert _recv_exact(s, 8) == b"OKAY\0\0\0\0"
+        _request(s, b"STA2", "/sdcard/v2/a.txt")
+        tag, error, _dev, ino, mode, nlink, _uid, _gid, size, _atime, mtime, _ctime = stat_v2.unpack(
+            _recv_exact(s, stat_v2.size)
+        )
+        assert (tag, error, mode, nlink, size, mtime) == (b"STA2", 0, 0o100600, 1, 5, 1_600_000_000) and ino
+        _request(s, b"LST2", "/sdcard/v2/missing")
+        assert stat_v2.unpack(_recv_exact(s, stat_v2.size))[:2] == (b"LST2", 2)  # ENOENT
+        _request(s, b"LIS2", "/sdcard/v2")
+        entry = dent_v2.unpack(_recv_exact(s, dent_v2.size))
+        assert (entry[0], entry[4], entry[8]) == (b"DNT2", 0o100600, 5)
+        assert _recv_exact(s, entry[-1]) == b"a.txt"
+        assert _recv_exact(s, dent_v2.size) == b"DONE" + bytes(dent_v2.size - 4)
+        _request(s, b"RCV2", "/sdcard/v2/a.txt", b"RCV2" + struct.pack("<I", 0))
+        assert _recv_exact(s, 21) == b"DATA" + struct.pack("<I", 5) + b"hello" + b"DONE\0\0\0\0"
+        # a dry run answers OKAY and writes nothing
+        _request(s, b"SND2", "/sdcard/v2/dry.txt", b"SND2" + struct.pack("<II", 0o100644, 0x8000_0000))
+        s.sendall(b"DATA" + struct.pack("<I", 1) + b"x" + b"DONE" + struct.pack("<I", 0))
+        assert _recv_exact(s, 8) == b"OKAY\0\0\0\0"
+        _request(s, b"STA2", "/sdcard/v2/dry.txt")
+        assert stat_v2.unpack(_recv_exact(s, stat_v2.size))[1] == 2
+        # compression is not advertised, so it is refused
+        _request(s, b"RCV2", "/sdcard/v2/a.txt", b"RCV2" + struct.pack("<I", 1))
+        assert _recv_exact(s, 4) == b"FAIL" and b"unknown flags" in _recv_exact(s, 4 + 16)[4:]
+    assert fake_adb.devices["emulator-5554"].read("/sdcard/v2/a.txt") == b"hello"
+    with _connect(fake_adb) as s:
+        _send(s, "host-serial:emulator-5554:features")
+        assert _recv_exact(s, 4) == b"OKAY"
+        features = set(_block(s).split(","))
+    assert {"stat_v2", "ls_v2", "sendrecv_v2"} <= features
+    assert not features & {"sendrecv_v2_brotli", "sendrecv_v2_lz4", "sendrecv_v2_zstd", "abb_exec", "cmd"}
+
+
 def test_uiautomator_port_refuses_until_the_server_shell_runs(fake_adb):
     def tcp_9008() -> bytes:
         with _connect(fake_adb) as s:

@@ -64,8 +64,9 @@ class FileEntry:
     mtime: int = 0
 
     @classmethod
-    def of(cls, data: bytes, mode: int = 0o644) -> FileEntry:
-        return cls(data, hashlib.md5(data).hexdigest(), len(data), mode & 0o7777, int(time.time()))
+    def of(cls, data: bytes, mode: int = 0o644, mtime: int | None = None) -> FileEntry:
+        when = int(time.time()) if mtime is None else mtime
+        return cls(data, hashlib.md5(data).hexdigest(), len(data), mode & 0o7777, when)
 
 
 @lru_cache(maxsize=1)
@@ -164,9 +165,10 @@ class SimAndroid:
             return (stat.S_IFDIR | 0o771, 4096, int(time.time()))
         return (0, 0, 0)
 
-    def write(self, path: str, data: bytes, mode: int = 0o644) -> None:
+    def write(self, path: str, data: bytes, mode: int = 0o644, mtime: int | None = None) -> None:
+        """Store a file; ``mtime`` is the pusher's (adb sends it), else now."""
         path = self.norm(path)
-        self.files[path] = FileEntry.of(data, mode)
+        self.files[path] = FileEntry.of(data, mode, mtime)
         self._mkdirs(path.rsplit("/", 1)[0] or "/")
 
     def read(self, path: str) -> bytes | None:

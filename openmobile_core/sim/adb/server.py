@@ -27,11 +27,9 @@ from openmobile_core.sim.phone import Phone
 from openmobile_core.sim.seeds import derive_seed
 
 ADB_VERSION = 41
-FEATURES = (
-    "shell_v2,cmd,stat_v2,ls_v2,fixed_push_mkdir,apex,abb,fixed_push_symlink_timestamp,abb_exec,"
-    "remount_shell,track_app,sendrecv_v2,sendrecv_v2_brotli,sendrecv_v2_lz4,sendrecv_v2_zstd,"
-    "sendrecv_v2_dry_run_send,openscreen_mdns,push_sync"
-)
+# Only what the simulated device implements: a client picks its protocol from this list (an adb
+# that sees stat_v2 sends STA2 and aborts on any other answer). No compression, abb, cmd or apex.
+FEATURES = "shell_v2,stat_v2,ls_v2,fixed_push_mkdir,sendrecv_v2,sendrecv_v2_dry_run_send"
 _QUICKACK = getattr(socket, "TCP_QUICKACK", None)  # Linux only
 
 
@@ -240,6 +238,10 @@ class FakeAdbServer:
         name = request[len("host:") :] if request.startswith("host:") else request
         if name == "version":
             conn.okay(conn.block(f"{ADB_VERSION:04x}"))
+        elif name in ("features", "get-state", "get-serialno"):  # of the only (here: first) device
+            return self._targeted(conn, self._find(None), "any", name)
+        elif name == "host-features":  # the server's own; the adb binary intersects both lists
+            conn.okay(conn.block(FEATURES))
         elif name in ("devices", "devices-l", "track-devices"):
             conn.okay(conn.block(self._device_list(long=name == "devices-l")))
             if name == "track-devices":  # the list never changes: hold the stream until it closes

@@ -24,6 +24,7 @@ from tests.contract.conftest import u2_config
 pytestmark = pytest.mark.network
 
 SETTINGS = "com.android.settings"
+SMS = "com.simplemobiletools.smsmessenger"
 
 
 def _find(device: Device, label: str):
@@ -106,11 +107,24 @@ def test_back_and_home(device):
     assert "Dark theme" in {e.text or e.content_desc for e in parse_hierarchy(device.hierarchy())}
 
 
-def test_long_press_and_swipe_are_accepted(device):
-    device.launch_app(SETTINGS)
-    device.swipe(540, 1800, 540, 600, seconds=0.2)
-    device.long_press(540, 1200, seconds=0.6)
-    parse_hierarchy(device.wait_until_stable())
+def test_swipe_scrolls_a_list_and_long_press_opens_the_row_menu(device):
+    device.launch_app(SMS)
+    top = _texts(device)
+    bounds = next(e for e in parse_hierarchy(device.hierarchy()) if e.scrollable).bounds
+    x, low, high = bounds.center[0], bounds.bottom - 100, bounds.top + 100
+    device.swipe(x, low, x, high, seconds=0.2)
+    scrolled = _texts(device)
+    assert scrolled - top and top - scrolled  # rows came in from below, the first ones left
+    device.swipe(x, high, x, low, seconds=0.2)
+    assert _texts(device) == top
+    row = next(e for e in parse_hierarchy(device.hierarchy()) if e.long_clickable)
+    device.long_press(*row.bounds.center, seconds=0.6)
+    assert {"Delete", "Archive"} <= _texts(device) - top  # the conversation's context menu
+    assert device.foreground().package == SMS
+    device.press_key("back")
+    assert _texts(device) == top
+    device.tap(*row.bounds.center)  # the same row tapped opens the conversation, not the menu
+    assert not {"Delete", "Archive"} & _texts(device) and _texts(device) != top
 
 
 def test_reset_app_closes_it_and_next_launch_is_cold(device):

@@ -1,7 +1,8 @@
-"""U2Device internals: failures mapped onto the typed, retry-aware errors; the call guard."""
+"""U2Device internals: failures mapped onto the typed, retry-aware errors; the call guard; the stability wait."""
 
 from __future__ import annotations
 
+import itertools
 import threading
 import time
 
@@ -10,8 +11,14 @@ from adbutils.errors import AdbConnectionError, AdbError, AdbTimeout
 from uiautomator2 import exceptions as u2err
 
 from openmobile_core.device.guard import CallGuard
+from openmobile_core.device.stability import wait_until_stable
 from openmobile_core.device.u2 import _translate
-from openmobile_core.errors import DeviceDisconnectedError, DeviceError, DeviceTimeoutError
+from openmobile_core.errors import (
+    DeviceDisconnectedError,
+    DeviceError,
+    DeviceTimeoutError,
+    ScreenNotStableError,
+)
 
 
 def _wrapped(outer: BaseException, inner: BaseException) -> BaseException:
@@ -54,15 +61,26 @@ def test_errors_map_to_typed_errors(exc, kind, transient):
 
 def test_guard_times_out_abandons_the_stuck_call_and_keeps_serving():
     guard = CallGuard("t", idle=0.2)
-    release = threading.Event()
-    start = time.monotonic()
+    release, finished = threading.Event(), threading.Event()
+    stuck_thread: list[threading.Thread] = []
+
+    def stuck() -> None:
+        stuck_thread.append(threading.current_thread())
+        release.wait()  # unbounded: only the guard's deadline can end the caller's wait
+        finished.set()
+
     with pytest.raises(TimeoutError):
-        guard.run(release.wait, timeout=0.2)
-    assert time.monotonic() - start < 1.0
-    assert guard.run(lambda: 42, timeout=1.0) == 42  # a fresh worker, not stuck behind the old call
+        guard.run(stuck, timeout=0.2)
+    # The caller got its error while the call is still blocked: the guard stopped waiting for it.
+    assert stuck_thread and stuck_thread[0].is_alive() and not finished.is_set()
+    # The next call runs on a fresh worker, not queued behind the stuck one.
+    assert guard.run(threading.current_thread, timeout=1.0) is not stuck_thread[0]
     with pytest.raises(ZeroDivisionError):
         guard.run(lambda: 1 / 0, timeout=1.0)
     release.set()
+    stuck_thread[0].join(timeout=5)
+    assert finished.is_set() and not stuck_thread[0].is_alive()  # the abandoned worker exits after it
+    guard.close()
 
 
 def test_guard_worker_retires_when_idle():
@@ -74,3 +92,39 @@ def test_guard_worker_retires_when_idle():
     assert not any(t.name == guard.name for t in threading.enumerate())
     assert guard.run(lambda: "y", timeout=1.0) == "y"
     guard.close()
+
+
+def _dumps(*sequence: str):
+    """A hierarchy source that replays ``sequence`` (then repeats its last dump) and counts calls."""
+    calls: list[str] = []
+
+    def dump() -> str:
+        value = sequence[min(len(calls), len(sequence) - 1)]
+        calls.append(value)
+        return value
+
+    return dump, calls
+
+
+def test_stability_wait_returns_the_first_dump_seen_twice_in_a_row():
+    dump, calls = _dumps("a", "b", "c", "c", "d")
+    assert wait_until_stable(dump, timeout=5.0, poll=0.0) == "c"
+    assert calls == ["a", "b", "c", "c"]  # stops at the first identical pair, no extra dump
+    dump, calls = _dumps("x")
+    assert wait_until_stable(dump, timeout=5.0, poll=0.0) == "x" and len(calls) == 2
+
+
+def test_stability_wait_is_bounded_by_its_clock():
+    readings = itertools.count()
+    clock = lambda: float(next(readings))  # noqa: E731 - a fake clock: one second per reading
+    changing = itertools.count()
+    dumps: list[int] = []
+
+    def dump() -> str:
+        dumps.append(next(changing))
+        return str(dumps[-1])
+
+    with pytest.raises(ScreenNotStableError):
+        wait_until_stable(dump, timeout=3.0, poll=0.0, clock=clock)
+    # the deadline is read at 0 s; the checks at 1 and 2 s see a changed screen; the one at 3 s gives up
+    assert len(dumps) == 4 and next(readings) == 4

@@ -304,6 +304,9 @@ def test_shell_lists_and_quoting():
     assert adb_shell.run(dev, "getprop ro.serialno > /data/local/tmp/sn; cat /data/local/tmp/sn")[0] == (
         b"emulator-5554\n"
     )
+    assert adb_shell.run(dev, "grep 5554 < /data/local/tmp/sn") == (b"emulator-5554\n", 0)
+    assert adb_shell.run(dev, "cat < /data/local/tmp/nope")[1] == 1
+    assert adb_shell.run(dev, "rm -f /data/local/tmp/sn </dev/null && cat /data/local/tmp/sn")[1] == 1
     assert (
         adb_shell.uiautomator_launch_port(
             "CLASSPATH=/data/local/tmp/u2.jar app_process / com.wetest.uia2.Main -p 9010"

@@ -134,3 +134,13 @@ def test_ls_and_stat_of_a_path(adb, tmp_path):
     # STA2 answers ENOENT; the client reports it (on stdout in adb 29, on stderr in later ones)
     assert missing.returncode != 0 and b"No such file or directory" in missing.stdout + missing.stderr
     assert not (tmp_path / "nope.txt").exists()
+
+
+def test_what_the_simulated_device_lacks_is_refused_not_faked(adb, server, tmp_path):
+    apk = tmp_path / "app.apk"
+    apk.write_bytes(b"not really an apk")
+    install = adb("install", str(apk), check=False)
+    assert install.returncode != 0 and b"cannot install packages" in install.stdout + install.stderr
+    assert not any(p.endswith("app.apk") for p in server.devices[SERIAL].files)  # the push was cleaned up
+    forward = adb("forward", "tcp:7000", "tcp:9008", check=False)
+    assert forward.returncode != 0 and b"not supported" in forward.stdout + forward.stderr

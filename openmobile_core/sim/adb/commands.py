@@ -130,6 +130,10 @@ def _pm(dev: SimAndroid, args: list[str], stdin: bytes) -> Result:
         return _ok(f"package:/data/app/~~sim/{args[-1]}/base.apk\n")
     if sub == "grant":
         return _ok()
+    if sub.startswith("install"):  # say so, rather than report an install that did not happen
+        return fail(
+            "Failure [INSTALL_FAILED_INTERNAL_ERROR: the simulated device cannot install packages]", 1
+        )
     return _ok()
 
 

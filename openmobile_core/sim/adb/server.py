@@ -335,6 +335,8 @@ class FakeAdbServer:
                 return
             conn.okay()
             serve_http(conn, device)
+        elif kind == "host":  # a host request on a device transport (adb forward sends these)
+            conn.fail(f"'{arg.split(':', 1)[0]}' is not supported by the simulated adb server")
         elif kind in ("root", "unroot"):
             conn.okay(b"adbd is already running as root\n")
         else:

@@ -1,8 +1,8 @@
 """The simulated device's ``adb shell``: a small interpreter for what adbutils and uiautomator2 send.
 
 Supports ``;``, ``&&``, ``||`` and ``|`` lists, ``$?`` (uiautomator2 appends ``; echo X4EXIT:$?``
-to read exit codes), ``>`` redirection into the fake file system and ``NAME=value`` prefixes; the
-commands themselves are in ``commands``.
+to read exit codes), ``>`` and ``<`` redirection to and from the fake file system and
+``NAME=value`` prefixes; the commands themselves are in ``commands``.
 """
 
 from __future__ import annotations
@@ -77,7 +77,15 @@ def run(dev: SimAndroid, command: str) -> Result:
             words = [w.replace("$?", str(status)) for w in shlex.split(segment)]
         except ValueError as exc:
             return bytes(out) + f"/system/bin/sh: syntax error: {exc}\n".encode(), 2
-        words, target = _redirections(words)
+        words, target, source = _redirections(words)
+        if source is not None and source != "/dev/null":
+            with dev.lock:
+                data = dev.read(source)
+            if data is None:
+                out += f"/system/bin/sh: can't open '{source}': No such file or directory\n".encode()
+                status = 1
+                continue
+            stdin = data
         while words and "=" in words[0] and words[0].split("=", 1)[0].isidentifier():
             words = words[1:]  # NAME=value prefixes: the environment of the command
         if not words:
@@ -99,12 +107,22 @@ def run(dev: SimAndroid, command: str) -> Result:
     return bytes(out), status
 
 
-def _redirections(words: list[str]) -> tuple[list[str], str | None]:
+def _redirections(words: list[str]) -> tuple[list[str], str | None, str | None]:
+    """(the command's words, the file stdout goes to, the file stdin comes from)."""
     kept: list[str] = []
     target: str | None = None
+    source: str | None = None
     i = 0
     while i < len(words):
         w = words[i]
+        if w == "<" and i + 1 < len(words):
+            source = words[i + 1]
+            i += 2
+            continue
+        if w.startswith("<") and len(w) > 1 and not w.startswith("<<"):
+            source = w[1:]
+            i += 1
+            continue
         if w in (">", ">>", "1>") and i + 1 < len(words):
             target = words[i + 1]
             i += 2
@@ -118,4 +136,4 @@ def _redirections(words: list[str]) -> tuple[list[str], str | None]:
             continue
         kept.append(w)
         i += 1
-    return kept, target
+    return kept, target, source

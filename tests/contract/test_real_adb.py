@@ -47,7 +47,8 @@ def server():
 @pytest.fixture()
 def adb(server, tmp_path):
     env = {**os.environ, "ANDROID_ADB_SERVER_PORT": str(server.port), "HOME": str(tmp_path)}
-    env.pop("ANDROID_SERIAL", None)
+    for name in ("ANDROID_SERIAL", "ADB_SERVER_SOCKET", "ANDROID_ADB_SERVER_ADDRESS"):
+        env.pop(name, None)  # each would point the client elsewhere
 
     def run(
         *args: str, serial: str | None = SERIAL, check: bool = True

@@ -4,5 +4,5 @@ quality, embeddings, the per-app index and retrieval (short- and long-term memor
 Modules: ``phash`` (hashes), ``dedup`` (greedy clustering, reference and vectorised), ``quality``
 (purity / ARI against ground truth), ``graph`` (neighbors, GraphML), ``embed`` (embedders),
 ``index`` (persisted hnswlib index), ``retrieval`` (context for synthesis), ``build`` (the
-store-backed steps of one shard), ``records`` (the frozen records they share).
+store-backed steps of one shard). The records they share live in ``store.records.memory``.
 """

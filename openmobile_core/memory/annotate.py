@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from openmobile_core.errors import HierarchyParseError, OpenMobileError
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.llm.prompts.functionality_extraction import FUNCTIONALITY_EXTRACTION, AnnotationInput
-from openmobile_core.memory.records import ScreenRecord, TransitionRecord
 from openmobile_core.store.db import Store
 from openmobile_core.store.memory import FunctionalityWrite, MemoryRepo
+from openmobile_core.store.records.memory import ScreenRecord, TransitionRecord
 from openmobile_core.ui.hierarchy import parse_bounds, parse_hierarchy
 
 BATCH = 32  # screens whose screenshots are in memory at once

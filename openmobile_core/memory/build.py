@@ -24,9 +24,9 @@ from openmobile_core.memory.graph import Edge, build_edges, neighbors_from_edges
 from openmobile_core.memory.index import IndexStore, VectorIndex
 from openmobile_core.memory.phash import phash_png, phash_spec
 from openmobile_core.memory.quality import DedupQuality, dedup_quality
-from openmobile_core.memory.records import ObservationRecord
 from openmobile_core.store.db import Store
 from openmobile_core.store.memory import MemoryRepo, ScreenWrite
+from openmobile_core.store.records.memory import ObservationRecord
 from openmobile_core.store.runs import RunRepo
 
 STAGE = "memory"

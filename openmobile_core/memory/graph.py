@@ -13,7 +13,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from openmobile_core.memory.records import Neighbor, TransitionRecord
+from openmobile_core.store.records.memory import Neighbor, TransitionRecord
 
 AttrValue = str | int | float | bool
 

@@ -23,9 +23,9 @@ import numpy as np
 
 from openmobile_core.config import MemoryConfig
 from openmobile_core.memory.index import VectorIndex
-from openmobile_core.memory.records import FunctionalityRecord, Neighbor, ScreenRecord
 from openmobile_core.store.db import Store
 from openmobile_core.store.memory import MemoryRepo
+from openmobile_core.store.records.memory import FunctionalityRecord, Neighbor, ScreenRecord
 
 Relevance = Literal["max", "mean"]
 

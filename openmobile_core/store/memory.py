@@ -14,15 +14,15 @@ from typing import Any
 
 import numpy as np
 
-from openmobile_core.memory.records import (
+from openmobile_core.store.db import Store
+from openmobile_core.store.ids import stable_id
+from openmobile_core.store.records.memory import (
     FunctionalityRecord,
     Neighbor,
     ObservationRecord,
     ScreenRecord,
     TransitionRecord,
 )
-from openmobile_core.store.db import Store
-from openmobile_core.store.ids import stable_id
 
 _ALL = object()  # "every app of the run" (global dedup)
 

@@ -12,13 +12,13 @@ from openmobile_core.llm.prompts.expert_intervention import EXPERT_INTERVENTION,
 from openmobile_core.llm.prompts.functionality_extraction import (
     FUNCTIONALITY_EXTRACTION,
     AnnotationInput,
-    Functionality,
+    ExtractedFunctionality,
 )
 from openmobile_core.llm.prompts.monitor import MONITOR, MonitorInput
 from openmobile_core.llm.prompts.reasoning_rewrite import REASONING_REWRITE, RewriteInput
 from openmobile_core.llm.prompts.success_judge import SUCCESS_JUDGE, JudgeInput
 from openmobile_core.llm.prompts.task_scoring import TASK_SCORING, ScoringInput
-from openmobile_core.llm.prompts.task_synthesis import TASK_SYNTHESIS, ScreenContext, SynthesisInput
+from openmobile_core.llm.prompts.task_synthesis import TASK_SYNTHESIS, SynthesisInput, SynthesisScreen
 from openmobile_core.llm.prompts.text_input import TEXT_INPUT, TextInputRequest
 from openmobile_core.llm.structured import OutputInvalid
 from openmobile_core.ui.actions import Action
@@ -71,20 +71,20 @@ def test_functionality_output_accepts_wrapped_lists_and_drops_repeats():
     )
     out = FUNCTIONALITY_EXTRACTION.parse(reply, AnnotationInput("Clock", AFTER))
     assert out == [
-        Functionality("functionality", "Add alarm", "Creates an alarm."),
-        Functionality("data", "7:00 AM", "An alarm time."),
+        ExtractedFunctionality("functionality", "Add alarm", "Creates an alarm."),
+        ExtractedFunctionality("data", "7:00 AM", "An alarm time."),
     ]
     with pytest.raises(OutputInvalid, match="type"):
         FUNCTIONALITY_EXTRACTION.parse('[{"type": "button", "label": "x", "description": "y"}]', None)
 
 
 def test_task_synthesis_is_the_papers_prompt_with_memory_sections():
-    current = ScreenContext(AFTER, (Functionality("functionality", "Add", "Adds an alarm."),))
+    current = SynthesisScreen(AFTER, (ExtractedFunctionality("functionality", "Add", "Adds an alarm."),))
     inputs = SynthesisInput(
         "Clock",
         current,
-        preceding=(ScreenContext(BEFORE, ()),),
-        successors=(ScreenContext(OTHER, (Functionality("data", "7:00", "Alarm time."),)),),
+        preceding=(SynthesisScreen(BEFORE, ()),),
+        successors=(SynthesisScreen(OTHER, (ExtractedFunctionality("data", "7:00", "Alarm time."),)),),
         related=("Sets the snooze length in Clock settings.",),
     )
     msgs = TASK_SYNTHESIS.format_input(inputs)

@@ -9,9 +9,9 @@ import pytest
 
 from openmobile_core.memory.embed import SentenceTransformerEmbedder, normalise
 from openmobile_core.memory.index import VectorIndex
-from openmobile_core.memory.records import FunctionalityRecord, Neighbor, ScreenRecord
 from openmobile_core.memory.retrieval import AppMemory, Retriever
 from openmobile_core.sim.catalog import catalog
+from openmobile_core.store.records.memory import FunctionalityRecord, Neighbor, ScreenRecord
 
 APP = "com.android.settings"
 

@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import re
 
-from openmobile_core.llm.prompts.functionality_extraction import AnnotationInput, ElementType, Functionality
+from openmobile_core.llm.prompts.functionality_extraction import (
+    AnnotationInput,
+    ElementType,
+    ExtractedFunctionality,
+)
 from openmobile_core.ui.element import UIElement
 from openmobile_core.ui.hierarchy import parse_hierarchy
 
@@ -116,7 +120,7 @@ def _clip(text: str) -> str:
     return text if len(text) <= _MAX_LABEL else text[: _MAX_LABEL - 1] + "…"
 
 
-def annotate_tree(xml: str, app_name: str, breadcrumb: str = "") -> list[Functionality]:
+def annotate_tree(xml: str, app_name: str, breadcrumb: str = "") -> list[ExtractedFunctionality]:
     """F(s) from a hierarchy dump; malformed XML raises ``HierarchyParseError``."""
     elements = [e for e in parse_hierarchy(xml) if e.package not in _SYSTEM_PACKAGES]
     tree = _Tree(elements)
@@ -149,7 +153,7 @@ def annotate_tree(xml: str, app_name: str, breadcrumb: str = "") -> list[Functio
         if owner is not None and (not own or own == caption(owner)):
             folded[e.path] = owner
 
-    out: list[Functionality] = []
+    out: list[ExtractedFunctionality] = []
     seen: set[tuple[str, str]] = set()
     used_as_label: set[str] = set()
 
@@ -157,7 +161,7 @@ def annotate_tree(xml: str, app_name: str, breadcrumb: str = "") -> list[Functio
         key = (etype, label.lower())
         if label and key not in seen:
             seen.add(key)
-            out.append(Functionality(etype, label, description, element.bounds))
+            out.append(ExtractedFunctionality(etype, label, description, element.bounds))
 
     for e in interactive:
         if e.path in folded:
@@ -239,5 +243,5 @@ class TreeAnnotator:
     prompt_id = "functionality_extraction"
     name = "offline:tree-annotator"
 
-    def run(self, inputs: AnnotationInput) -> list[Functionality]:
+    def run(self, inputs: AnnotationInput) -> list[ExtractedFunctionality]:
         return annotate_tree(inputs.hierarchy_xml, inputs.app_name, inputs.breadcrumb)

@@ -34,7 +34,7 @@ class AnnotationInput:
 
 
 @dataclass(frozen=True, slots=True)
-class Functionality:
+class ExtractedFunctionality:
     """One element of F(s). ``bounds`` is known only when the offline annotator read it from the tree."""
 
     type: ElementType
@@ -114,7 +114,7 @@ Action: {action_type}
 There is no Screen Before: the image is the screen shown when the app was launched. Please analyze the elements on this image."""
 
 
-class FunctionalityExtractionPrompt(Prompt[AnnotationInput, list[Functionality]]):
+class FunctionalityExtractionPrompt(Prompt[AnnotationInput, list[ExtractedFunctionality]]):
     id = "functionality_extraction"
     version = "1"
     role = "annotator"
@@ -128,7 +128,7 @@ class FunctionalityExtractionPrompt(Prompt[AnnotationInput, list[Functionality]]
         before = ImagePart(inputs.before_png, mark=inputs.action_bounds)
         return [system(SYSTEM), user(before, ImagePart(inputs.screen_png), text)]
 
-    def format_output(self, parsed: ElementsOut, inputs: AnnotationInput) -> list[Functionality]:
+    def format_output(self, parsed: ElementsOut, inputs: AnnotationInput) -> list[ExtractedFunctionality]:
         seen: set[tuple[str, str]] = set()
         out = []
         for element in parsed.root:
@@ -136,7 +136,9 @@ class FunctionalityExtractionPrompt(Prompt[AnnotationInput, list[Functionality]]
             if key in seen:  # models sometimes list one element twice
                 continue
             seen.add(key)
-            out.append(Functionality(element.type, element.label.strip(), element.description.strip()))
+            out.append(
+                ExtractedFunctionality(element.type, element.label.strip(), element.description.strip())
+            )
         return out
 
 

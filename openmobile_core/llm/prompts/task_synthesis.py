@@ -9,15 +9,15 @@ from pydantic import BaseModel, ConfigDict, Field, RootModel, model_validator
 
 from openmobile_core.llm.messages import ImagePart, Message, system, user
 from openmobile_core.llm.prompts.base import Prompt
-from openmobile_core.llm.prompts.functionality_extraction import Functionality
+from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
 
 
 @dataclass(frozen=True, slots=True)
-class ScreenContext:
+class SynthesisScreen:
     """A screen as memory holds it: its screenshot and its extracted elements F(s)."""
 
     png: bytes
-    elements: tuple[Functionality, ...] = ()
+    elements: tuple[ExtractedFunctionality, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,9 +25,9 @@ class SynthesisInput:
     """The context of one candidate screen (paper §3: short-term and long-term memory)."""
 
     app_name: str
-    current: ScreenContext
-    preceding: tuple[ScreenContext, ...] = ()  # screens that lead to the current one (≤ 1)
-    successors: tuple[ScreenContext, ...] = ()  # screens reachable from it (≤ 3)
+    current: SynthesisScreen
+    preceding: tuple[SynthesisScreen, ...] = ()  # screens that lead to the current one (≤ 1)
+    successors: tuple[SynthesisScreen, ...] = ()  # screens reachable from it (≤ 3)
     related: tuple[str, ...] = ()  # descriptions of related functionalities from other screens (≤ 30)
     min_tasks: int = 1
     max_tasks: int = 3
@@ -138,7 +138,7 @@ Example 8:
 - Good: "Record an audio file in Wav format with 48kHz sample rate and Stereo channel using Audio Recorder, and save it as test_audio." """.rstrip()
 
 
-def _elements(elements: tuple[Functionality, ...]) -> str:
+def _elements(elements: tuple[ExtractedFunctionality, ...]) -> str:
     lines = [f'  {i}. "type": {e.type}, "description": {e.description}' for i, e in enumerate(elements, 1)]
     return "\n".join(lines) if lines else "  (none)"
 

@@ -1,4 +1,4 @@
-"""The memory stage's plain records (frozen dataclasses), shared by the store and the algorithms."""
+"""The memory stage's plain records (frozen dataclasses): what the store persists and the algorithms share."""
 
 from __future__ import annotations
 

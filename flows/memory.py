@@ -20,13 +20,18 @@ STAGE = "memory"
 
 @flow(name="memory", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
 def memory_flow(
-    run: str, apps: list[str] | None = None, config: dict[str, Any] | None = None
+    run: str,
+    apps: list[str] | None = None,
+    config: dict[str, Any] | None = None,
+    reannotate: bool = False,
 ) -> dict[str, Any]:
     """Build the global environment memory of ``run`` for ``apps`` (default: every explored app; with
     ``memory.per_app: false`` one global shard ``*`` over the whole run).
 
     Every step is idempotent, so the flow always runs every shard: a rerun re-reads cached hashes,
-    makes no model call for annotated screens and adds no rows."""
+    makes no model call for screens annotated by the configured annotator and adds no rows; screens
+    annotated by another producer are re-annotated. ``reannotate`` redoes every screen, past the
+    response cache."""
     settings = Settings.model_validate(config or {})
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
@@ -47,7 +52,7 @@ def memory_flow(
                 settings.orchestration.retry_delay * 2**i
                 for i in range(max(1, settings.orchestration.retries))
             ],
-        ).submit(run, app, shard, settings)
+        ).submit(run, app, shard, settings, reannotate)
     summary = collect(STAGE, run, futures, [])
     rows = []
     for app in targets:
@@ -62,6 +67,7 @@ def memory_flow(
                 "purity": _fmt(r.get("purity")),
                 "ARI": _fmt(r.get("ari")),
                 "functionalities": r.get("functionalities", ""),
+                "re-annotated": r.get("reannotated", ""),
                 "failures": summary.failed.get(app, "")[:200],
             }
         )

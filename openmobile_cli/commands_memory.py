@@ -32,11 +32,11 @@ def _require_run(settings: Settings, run: str | None) -> str:
     return run
 
 
-def run_memory(settings: Settings, run: str, apps: list[str] | None = None) -> dict:
+def run_memory(settings: Settings, run: str, apps: list[str] | None = None, reannotate: bool = False) -> dict:
     from flows.memory import memory_flow
 
     with console.status(f"building memory of run {run} (dedup, annotation, embeddings, index)"):
-        return memory_flow(run=run, apps=apps, config=settings.model_dump(mode="json"))
+        return memory_flow(run=run, apps=apps, config=settings.model_dump(mode="json"), reannotate=reannotate)
 
 
 def quality_rows(settings: Settings, run: str) -> list[dict]:
@@ -74,13 +74,21 @@ def memory(
     apps: Annotated[
         str | None, typer.Option(help="comma-separated packages (default: every explored app)")
     ] = None,
+    reannotate: Annotated[
+        bool,
+        typer.Option(
+            "--reannotate",
+            help="annotate every screen again, asking the model past the response cache (screens "
+            "annotated by another model or the offline annotator are re-annotated without it)",
+        ),
+    ] = False,
 ) -> None:
     """Build the memory of a run: per app, dedup screens, annotate functionalities, embed, index."""
     if ctx.invoked_subcommand is not None:
         return
     settings = ctx_of(ctx).settings()
     run = _require_run(settings, run)
-    summary = run_memory(settings, run, [a.strip() for a in apps.split(",")] if apps else None)
+    summary = run_memory(settings, run, [a.strip() for a in apps.split(",")] if apps else None, reannotate)
     print_quality(quality_rows(settings, run), run)
     report(summary, "memory")
 
@@ -131,8 +139,21 @@ def memory_show(
     settings = ctx_of(ctx).settings()
     c = screen_context(_store(settings), screen_id, settings.memory)
 
+    def producer(p) -> dict | None:
+        if p is None:
+            return None
+        return {
+            "backend": p.backend,
+            "model": p.model,
+            "prompt_version": p.prompt_version,
+            "call_id": p.call_id,
+        }
+
     def funcs(items) -> list[dict]:
-        return [{"type": f.type, "label": f.label, "description": f.description} for f in items]
+        return [
+            {"type": f.type, "label": f.label, "description": f.description, "producer": producer(f.producer)}
+            for f in items
+        ]
 
     data = {
         "screen": {
@@ -140,6 +161,7 @@ def memory_show(
             "app": c.screen.app,
             "screenshot_sha": c.screen.screenshot_sha,
             "members": c.screen.member_count,
+            "annotation_producer": producer(c.screen.annotation_producer),
         },
         "functionalities": funcs(c.functionalities),
         "predecessors": [
@@ -165,14 +187,17 @@ def memory_show(
     if as_json:
         typer.echo(json.dumps(data, indent=2))
         return
+    made = c.screen.annotation_producer
+    by = "not annotated" if made is None else f"annotated by {made.backend} {made.model}"
     console.print(
         f"[bold]screen {c.screen.id}[/bold] ({c.screen.app}, {c.screen.member_count} member(s), "
-        f"blob {c.screen.screenshot_sha[:12]}…)"
+        f"blob {c.screen.screenshot_sha[:12]}…, {by})"
     )
     for title, items in (("functionalities", data["functionalities"]),):
         console.print(f"\n[bold]{title}[/bold]")
         for f in items:
-            console.print(f"  [{f['type']}] {f['label']}: {f['description']}")
+            origin = f" ({f['producer']['backend']})" if f["producer"] else " (producer unknown)"
+            console.print(f"  [{f['type']}] {f['label']}{origin}: {f['description']}")
     for kind in ("predecessors", "successors"):
         console.print(f"\n[bold]{kind}[/bold] (short-term memory)")
         for n in data[kind]:
@@ -182,7 +207,8 @@ def memory_show(
             )
     console.print(f"\n[bold]long-term memory[/bold] ({len(data['long_term'])} related functionalities)")
     for r in data["long_term"]:
-        console.print(f"  {r['score']:.3f} {r['label']}: {r['description']}")
+        origin = f" ({r['producer']['backend']})" if r["producer"] else " (producer unknown)"
+        console.print(f"  {r['score']:.3f} {r['label']}{origin}: {r['description']}")
 
 
 def register(app: typer.Typer) -> None:

@@ -127,11 +127,21 @@ class ExploreConfig(_Section):
     apps: str = "all"
 
 
+# The simulated phone's status bar: its top 96 of 2400 rows (sim/theme.py; a test keeps them equal).
+SIM_STATUS_BAR_FRACTION = 96 / 2400
+
+
 class MemoryConfig(_Section):
     phash_size: int = Field(default=16, ge=4, le=64)
     similarity_threshold: float = Field(default=0.95, gt=0, le=1)
     per_app: bool = True
     mask_status_bar: bool = False
+    status_bar_fraction: float = Field(
+        default=SIM_STATUS_BAR_FRACTION,
+        gt=0,
+        lt=1,
+        description="share of the screen height that mask_status_bar paints out (default: the simulated phone's)",
+    )
     embedding_model: str = Field(
         default="all-MiniLM-L6-v2",
         description="sentence-transformers name or path, or 'litellm:<model>' for a litellm embedding model",

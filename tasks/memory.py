@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from prefect import task
 from prefect.cache_policies import NO_CACHE
+from prefect.runtime import task_run
 
 from openmobile_core.config import Settings
 from openmobile_core.memory.stage import build_app_memory
@@ -12,14 +13,28 @@ from tasks.runtime import client_for, embedder_for, store_for
 from tasks.shards import shard_attempt
 
 
+def app_labels(settings: Settings) -> dict[str, str]:
+    """package → the app's name as a user sees it. Only a simulated pool knows its apps' labels
+    today (imported here only for one, so an adb: pool never loads the simulator); other packages
+    are named by themselves. To be supplied by the device pool."""
+    if not settings.devices.spec.startswith("sim:"):
+        return {}
+    from openmobile_core.sim.apps import all_apps
+
+    return {a.package: a.label for a in all_apps()}
+
+
 @task(
     name="memory-app",
     cache_policy=NO_CACHE,
     retry_condition_fn=retry_if_transient,
     task_run_name="memory:{app}",
 )
-def memory_app_task(run_id: str, app: str, shard_id: str, settings: Settings) -> dict:
+def memory_app_task(
+    run_id: str, app: str, shard_id: str, settings: Settings, reannotate: bool = False
+) -> dict:
     store = store_for(settings.data_dir)
+    first_attempt = task_run.run_count <= 1
     with shard_attempt(store, shard_id):
         result = build_app_memory(
             store,
@@ -28,5 +43,10 @@ def memory_app_task(run_id: str, app: str, shard_id: str, settings: Settings) ->
             run_id=run_id,
             app=app,
             config=settings.memory,
+            app_labels=app_labels(settings),
+            # A retry re-annotates what failed transiently; the rejected and the invalid wait for
+            # the next run (``memory --reannotate`` or a rerun), instead of being paid for again.
+            reannotate=reannotate and first_attempt,
+            retry_permanent=first_attempt,
         )
     return result.as_dict()

@@ -32,6 +32,7 @@ from openmobile_core.llm.retry import Jitter, RetryPolicy
 from openmobile_core.llm.structured import OutputInvalid, reask_message
 from openmobile_core.llm.transport import Endpoint, Failure, LiteLLMTransport, RawReply, TransportFailure
 from openmobile_core.store.llm_calls import CallStatus, LlmCallRecord, LlmCallRepo
+from openmobile_core.store.records.producer import Producer
 
 log = logging.getLogger("openmobile_core.llm")
 
@@ -68,10 +69,23 @@ class CallInfo:
     latency_s: float
     attempts: int
     reasks: int
+    offline: bool = False  # answered by the offline backend, not a model
+    call_id: str | None = None  # the llm_calls row (the original one on a cache hit); None: no ledger
 
     @property
     def cost_known(self) -> bool:
         return self.cost is not None
+
+    @property
+    def producer(self) -> Producer:
+        """Who produced this call's output, to store next to it."""
+        return Producer(
+            "offline" if self.offline else "model",
+            self.model,
+            self.prompt_id or "",
+            self.prompt_version or "",
+            self.call_id,
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -195,9 +209,9 @@ class ModelCaller:
                 if entry[1] == 0:
                     del self._inflight[key]
 
-    def record(self, rec: LlmCallRecord) -> None:
-        if self.repo is not None:
-            self.repo.record(rec)
+    def record(self, rec: LlmCallRecord) -> str | None:
+        """Write the ledger row; its id, or None when this caller keeps no ledger."""
+        return self.repo.record(rec) if self.repo is not None else None
 
     # the call -----------------------------------------------------------------------------------
     def call(
@@ -248,6 +262,7 @@ class ModelCaller:
                             latency_s=0.0,
                             attempts=0,
                             reasks=0,
+                            call_id=hit.call_id,
                         )
                         return value, info
             return self._ask(ctx, cfg, endpoint, key, messages, parse)
@@ -273,7 +288,7 @@ class ModelCaller:
                 self.transport.cost(cfg.model, tally.tokens_in, tally.tokens_out) if tally.attempts else 0.0
             )
             latency = time.monotonic() - started
-            self.record(
+            call_id = self.record(
                 LlmCallRecord(
                     request_hash=key,
                     role=ctx.role,
@@ -307,6 +322,7 @@ class ModelCaller:
                 latency_s=latency,
                 attempts=tally.attempts,
                 reasks=tally.reasks,
+                call_id=call_id,
             )
 
         for ask in range(asks):

@@ -30,6 +30,7 @@ from openmobile_core.llm.retry import RetryPolicy
 from openmobile_core.llm.transport import LiteLLMTransport
 from openmobile_core.store.db import Store
 from openmobile_core.store.llm_calls import LlmCallRecord, LlmCallRepo
+from openmobile_core.store.records.producer import Producer
 
 In = TypeVar("In")
 Out = TypeVar("Out")
@@ -128,6 +129,17 @@ class ModelClient:
 
     def is_offline(self, role: str) -> bool:
         return self.config(role).is_offline
+
+    def producer(self, prompt: Prompt[Any, Any], role: str | None = None) -> Producer:
+        """Who answers ``prompt`` with the configuration as it is now (no call yet: no call id).
+        Stages compare it with the producer stored on earlier output to decide whether to redo it."""
+        role = role or prompt.role
+        cfg = self.config(role)
+        if cfg.is_offline:
+            impl = self.offline.get(prompt.id)
+            name = impl.name if impl is not None else "offline"
+            return Producer("offline", name, prompt.id, prompt.version)
+        return Producer("model", cfg.model, prompt.id, prompt.version)
 
     def describe(self, role: str) -> str:
         """The model a role uses, for logs and tables (never a key)."""
@@ -245,7 +257,9 @@ class ModelClient:
             raise
         latency = time.monotonic() - started
         response = json.dumps(_canonical(value), ensure_ascii=False, default=str)
-        self._caller.record(LlmCallRecord(status="ok", response=response, latency_s=latency, **record))
+        call_id = self._caller.record(
+            LlmCallRecord(status="ok", response=response, latency_s=latency, **record)
+        )
         info = CallInfo(
             role=ctx.role,
             model=impl.name,
@@ -259,5 +273,7 @@ class ModelClient:
             latency_s=latency,
             attempts=0,
             reasks=0,
+            offline=True,
+            call_id=call_id,
         )
         return CallResult(value, info)

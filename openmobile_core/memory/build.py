@@ -22,7 +22,7 @@ from openmobile_core.memory.dedup import Cluster, HashedScreen, greedy_dedup
 from openmobile_core.memory.embed import Embedder
 from openmobile_core.memory.graph import Edge, build_edges, neighbors_from_edges, to_graphml
 from openmobile_core.memory.index import IndexStore, VectorIndex
-from openmobile_core.memory.phash import phash_png, phash_spec
+from openmobile_core.memory.phash import STATUS_BAR_FRACTION, phash_png, phash_spec
 from openmobile_core.memory.quality import DedupQuality, dedup_quality
 from openmobile_core.store.db import Store
 from openmobile_core.store.memory import MemoryRepo, ScreenWrite
@@ -53,12 +53,13 @@ def hash_observations(
     *,
     hash_size: int = 16,
     mask_status_bar: bool = False,
+    status_bar_fraction: float = STATUS_BAR_FRACTION,
     max_workers: int = 2,
 ) -> tuple[dict[str, str], dict[str, str], int]:
     """pHash per observation, from the cache or computed (once per distinct screenshot) and cached.
     Returns (hashes, failures: observation id → reason, how many screenshots were hashed now)."""
     repo = MemoryRepo(store)
-    spec = phash_spec(hash_size, mask_status_bar)
+    spec = phash_spec(hash_size, mask_status_bar, status_bar_fraction)
     observations = list(observations)
     cached = repo.phashes(run_id, spec)
     out = {o.id: cached[o.id] for o in observations if o.id in cached}
@@ -70,7 +71,10 @@ def hash_observations(
     def one(sha: str) -> tuple[str, str | None, str | None]:
         try:
             data = store.blobs.get(sha, "png")
-            return sha, phash_png(data, hash_size=hash_size, mask=mask_status_bar), None
+            value = phash_png(
+                data, hash_size=hash_size, mask=mask_status_bar, mask_fraction=status_bar_fraction
+            )
+            return sha, value, None
         except (StoreError, ImageDecodeError) as exc:
             return sha, None, f"{type(exc).__name__}: {exc}"
 
@@ -122,6 +126,7 @@ def dedup_app(
         observations,
         hash_size=config.phash_size,
         mask_status_bar=config.mask_status_bar,
+        status_bar_fraction=config.status_bar_fraction,
         max_workers=max_workers,
     )
     usable = [o for o in observations if o.id in hashes]

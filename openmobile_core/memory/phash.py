@@ -14,13 +14,13 @@ import imagehash
 import numpy as np
 from PIL import Image, ImageDraw, UnidentifiedImageError
 
+from openmobile_core.config import SIM_STATUS_BAR_FRACTION
 from openmobile_core.errors import ImageDecodeError
-from openmobile_core.sim import theme
 
 DEFAULT_HASH_SIZE = 16
-# The status bar is the top STATUS_H of a HEIGHT-tall screen on the simulated phone; on another
-# resolution the same share of the height is masked.
-STATUS_BAR_FRACTION = theme.STATUS_H / theme.HEIGHT
+# The status bar's share of the screen height (``memory.status_bar_fraction``; default the simulated
+# phone's); on any resolution that share of the height is masked.
+STATUS_BAR_FRACTION = SIM_STATUS_BAR_FRACTION
 MASK_COLOUR = (0, 0, 0)
 
 
@@ -32,19 +32,27 @@ def hex_digits(nbits: int) -> int:
     return (nbits + 3) // 4
 
 
-def phash_spec(hash_size: int = DEFAULT_HASH_SIZE, mask_status_bar: bool = False) -> str:
-    """A short tag naming how a hash was computed, e.g. ``phash16`` or ``phash16-mask``: hashes of
-    different specs are never compared (the store keeps them apart)."""
-    return f"phash{hash_size}" + ("-mask" if mask_status_bar else "")
+def phash_spec(
+    hash_size: int = DEFAULT_HASH_SIZE, mask_status_bar: bool = False, fraction: float = STATUS_BAR_FRACTION
+) -> str:
+    """A short tag naming how a hash was computed, e.g. ``phash16``, ``phash16-mask`` (the default
+    status bar) or ``phash16-mask0.05``: hashes of different specs are never compared (the store
+    keeps them apart)."""
+    if not mask_status_bar:
+        return f"phash{hash_size}"
+    return f"phash{hash_size}-mask" + ("" if fraction == STATUS_BAR_FRACTION else f"{fraction:g}")
 
 
-def status_bar_rows(height: int) -> int:
-    return max(0, round(height * STATUS_BAR_FRACTION))
+def status_bar_rows(height: int, fraction: float = STATUS_BAR_FRACTION) -> int:
+    return max(0, round(height * fraction))
 
 
-def mask_status_bar(image: Image.Image, rows: int | None = None) -> Image.Image:
-    """A copy of ``image`` with its top ``rows`` (default: the status bar) painted one colour."""
-    rows = status_bar_rows(image.height) if rows is None else rows
+def mask_status_bar(
+    image: Image.Image, rows: int | None = None, fraction: float = STATUS_BAR_FRACTION
+) -> Image.Image:
+    """A copy of ``image`` with its top ``rows`` (default: the status bar, ``fraction`` of the
+    height) painted one colour."""
+    rows = status_bar_rows(image.height, fraction) if rows is None else rows
     out = image.convert("RGB")  # always a copy
     if rows > 0:
         ImageDraw.Draw(out).rectangle((0, 0, out.width, min(rows, out.height) - 1), fill=MASK_COLOUR)
@@ -57,21 +65,30 @@ def phash_image(
     hash_size: int = DEFAULT_HASH_SIZE,
     mask: bool = False,
     mask_rows: int | None = None,
+    mask_fraction: float = STATUS_BAR_FRACTION,
 ) -> str:
-    """Hex pHash of a PIL image; ``mask`` paints the status bar (or the top ``mask_rows`` rows) first."""
+    """Hex pHash of a PIL image; ``mask`` paints the status bar (``mask_fraction`` of the height, or
+    the top ``mask_rows`` rows) first."""
     if mask:
-        image = mask_status_bar(image, mask_rows)
+        image = mask_status_bar(image, mask_rows, mask_fraction)
     return str(imagehash.phash(image, hash_size=hash_size))
 
 
 def phash_png(
-    data: bytes, *, hash_size: int = DEFAULT_HASH_SIZE, mask: bool = False, mask_rows: int | None = None
+    data: bytes,
+    *,
+    hash_size: int = DEFAULT_HASH_SIZE,
+    mask: bool = False,
+    mask_rows: int | None = None,
+    mask_fraction: float = STATUS_BAR_FRACTION,
 ) -> str:
     """Hex pHash of encoded image bytes (PNG or any format Pillow reads)."""
     try:
         with Image.open(io.BytesIO(data)) as image:
             image.load()
-            return phash_image(image, hash_size=hash_size, mask=mask, mask_rows=mask_rows)
+            return phash_image(
+                image, hash_size=hash_size, mask=mask, mask_rows=mask_rows, mask_fraction=mask_fraction
+            )
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
         raise ImageDecodeError(f"cannot hash screenshot ({len(data)} bytes): {exc}") from None
 

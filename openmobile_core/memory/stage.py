@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from openmobile_core.config import MemoryConfig
 from openmobile_core.errors import ModelError, StoreError
 from openmobile_core.llm.client import ModelClient
-from openmobile_core.memory.annotate import annotate_app
+from openmobile_core.memory.annotate import AnnotationFailure, annotate_app
 from openmobile_core.memory.build import ALL_APPS, dedup_app, embed_functionalities, ensure_app_index
 from openmobile_core.memory.embed import Embedder
 from openmobile_core.memory.retrieval import Retriever, ScreenContext, load_app_memory
-from openmobile_core.sim.apps import all_apps
 from openmobile_core.store.db import Store
 from openmobile_core.store.memory import MemoryRepo
 
@@ -26,6 +26,7 @@ class AppMemoryResult:
     purity: float | None
     ari: float | None
     annotated: int
+    reannotated: int  # of ``annotated``: screens whose earlier annotation (another producer) was replaced
     annotation_failed: int
     functionalities: int
     embedded: int
@@ -35,33 +36,55 @@ class AppMemoryResult:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
-def app_label(package: str) -> str:
-    return next((a.label for a in all_apps() if a.package == package), package)
-
-
 def build_app_memory(
-    store: Store, client: ModelClient, embedder: Embedder, *, run_id: str, app: str, config: MemoryConfig
+    store: Store,
+    client: ModelClient,
+    embedder: Embedder,
+    *,
+    run_id: str,
+    app: str,
+    config: MemoryConfig,
+    app_labels: Mapping[str, str],
+    reannotate: bool = False,
+    retry_permanent: bool = True,
 ) -> AppMemoryResult:
     """One shard of the memory stage. ``app`` is a package (per-app dedup, the default) or ``ALL_APPS``
     (``memory.per_app: false``: one global dedup over the run, then every app's annotation, embeddings
-    and index). Every step is idempotent; a screen whose annotation failed fails the shard after the
-    others are done, so the shard shows as failed and a rerun retries just those screens."""
+    and index). ``app_labels`` (package → the name a user sees, from the device pool or the config)
+    names the app in the annotator's context; a package without a label is named by itself.
+
+    Every step is idempotent; a screen whose annotation failed fails the shard after the others are
+    done, so the shard shows as failed and a rerun retries just those screens. The shard's error is
+    transient only when some screen failed transiently (rate limit, timeout, 5xx): a rejected
+    request or a reply that never validated is not retried automatically."""
     dedup = dedup_app(store, run_id, None if app == ALL_APPS else app, config)
     repo = MemoryRepo(store)
     apps = sorted({c.app for c in dedup.clusters}) if app == ALL_APPS else [app]
-    annotated = embedded = 0
-    failed: list[tuple[str, str]] = []
+    annotated = reannotated = embedded = 0
+    failed: list[AnnotationFailure] = []
     built = False
     for one in apps:
-        annotation = annotate_app(store, client, run_id, one, app_label(one))
+        annotation = annotate_app(
+            store,
+            client,
+            run_id,
+            one,
+            app_labels.get(one, one),
+            reannotate=reannotate,
+            retry_permanent=retry_permanent,
+        )
         annotated += annotation.annotated
+        reannotated += annotation.replaced
         failed += annotation.failed
         embedded += embed_functionalities(store, run_id, one, embedder)
         built = ensure_app_index(store, run_id, one, embedder.model_name)[1] or built
     if failed:
+        transient = [f for f in failed if f.transient]
+        first = (transient or failed)[0]
         raise ModelError(
-            f"{len(failed)} screen(s) of {app} could not be annotated (first: {failed[0][0]}: {failed[0][1]})",
-            transient=True,
+            f"{len(failed)} screen(s) of {app} could not be annotated, {len(transient)} of them transiently "
+            f"(first: {first.screen_id}: {first.error})",
+            transient=bool(transient),
         )
     q = dedup.quality
     return AppMemoryResult(
@@ -72,6 +95,7 @@ def build_app_memory(
         purity=q.purity,
         ari=q.ari,
         annotated=annotated,
+        reannotated=reannotated,
         annotation_failed=len(failed),
         functionalities=sum(len(repo.functionalities(run_id, one)) for one in apps),
         embedded=embedded,

@@ -20,10 +20,12 @@ class BlobStore:
         return self.root / sha[:2] / f"{sha}.{ext}"
 
     def put(self, data: bytes, ext: str = "png") -> str:
-        """Store ``data`` and return its sha256; an existing intact blob is not rewritten."""
+        """Store ``data`` and return its sha256. An existing blob is kept only when its bytes are
+        ``data``'s (one read and a byte comparison: exact, and no dearer than hashing); a corrupt or truncated
+        one is replaced."""
         sha = hashlib.sha256(data).hexdigest()
         target = self.path(sha, ext)
-        if target.exists() and target.stat().st_size == len(data):
+        if self._holds(target, data):
             return sha
         target.parent.mkdir(parents=True, exist_ok=True)
         # temp file in the same folder + rename: readers never see a half-written blob.
@@ -38,6 +40,15 @@ class BlobStore:
             Path(tmp).unlink(missing_ok=True)
             raise
         return sha
+
+    @staticmethod
+    def _holds(target: Path, data: bytes) -> bool:
+        try:
+            if target.stat().st_size != len(data):
+                return False
+            return target.read_bytes() == data
+        except FileNotFoundError:
+            return False
 
     def get(self, sha: str, ext: str = "png") -> bytes:
         target = self.path(sha, ext)

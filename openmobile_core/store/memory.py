@@ -23,6 +23,7 @@ from openmobile_core.store.records.memory import (
     ScreenRecord,
     TransitionRecord,
 )
+from openmobile_core.store.records.producer import PRODUCER_COLUMNS, Producer
 
 _ALL = object()  # "every app of the run" (global dedup)
 
@@ -61,20 +62,22 @@ class FunctionalityWrite:
 
 _SCREEN_COLS = (
     "s.id, s.run_id, s.app, s.representative_observation_id, o.screenshot_sha, s.phash, s.member_count, "
-    "coalesce(s.ordinal, 0), s.gt_state_id, coalesce(s.annotation_status, 'pending'), s.annotation_error"
+    "coalesce(s.ordinal, 0), s.gt_state_id, coalesce(s.annotation_status, 'pending'), s.annotation_error, "
+    "s.annotation_error_transient, " + ", ".join(f"s.{c}" for c in PRODUCER_COLUMNS)
 )
 _FUNC_COLS = (
     "f.id, f.run_id, f.app, f.screen_id, coalesce(f.ordinal, 0), f.type, f.label, f.description, "
-    "f.element_bounds, f.embedding_model"
+    "f.element_bounds, f.embedding_model, " + ", ".join(f"f.{c}" for c in PRODUCER_COLUMNS)
 )
+_N_PRODUCER = len(PRODUCER_COLUMNS)
 
 
 def _screen(row: Sequence[Any]) -> ScreenRecord:
-    return ScreenRecord(*row)
+    return ScreenRecord(*row[:-_N_PRODUCER], annotation_producer=Producer.from_columns(*row[-_N_PRODUCER:]))
 
 
 def _func(row: Sequence[Any]) -> FunctionalityRecord:
-    return FunctionalityRecord(*row)
+    return FunctionalityRecord(*row[:-_N_PRODUCER], producer=Producer.from_columns(*row[-_N_PRODUCER:]))
 
 
 class MemoryRepo:
@@ -114,8 +117,8 @@ class MemoryRepo:
 
     def transitions(self, run_id: str, app: str | None = None) -> list[TransitionRecord]:
         sql = (
-            "SELECT t.from_observation_id, t.to_observation_id, t.action_type, t.target_bounds, t.target_label "
-            "FROM transitions t LEFT JOIN sessions s ON s.id = t.session_id WHERE t.run_id = ?"
+            "SELECT t.from_observation_id, t.to_observation_id, t.action_type, t.target_bounds, t.target_label, "
+            "t.changed FROM transitions t LEFT JOIN sessions s ON s.id = t.session_id WHERE t.run_id = ?"
         )
         params: list[Any] = [run_id]
         if app is not None:
@@ -124,18 +127,18 @@ class MemoryRepo:
         sql += " ORDER BY t.app, coalesce(s.session_index, 0), t.session_id, t.step, t.id"
         return [TransitionRecord(*r) for r in self.store.cursor().execute(sql, params).fetchall()]
 
-    def transition_into(self, observation_id: str) -> TransitionRecord | None:
-        """The first recorded transition that ended on ``observation_id`` (annotation context)."""
-        row = (
+    def transitions_into(self, observation_id: str) -> list[TransitionRecord]:
+        """The recorded transitions that ended on ``observation_id``, first recorded first."""
+        rows = (
             self.store.cursor()
             .execute(
-                "SELECT from_observation_id, to_observation_id, action_type, target_bounds, target_label "
-                "FROM transitions WHERE to_observation_id = ? ORDER BY step, id LIMIT 1",
+                "SELECT from_observation_id, to_observation_id, action_type, target_bounds, target_label, "
+                "changed FROM transitions WHERE to_observation_id = ? ORDER BY step, id",
                 [observation_id],
             )
-            .fetchone()
+            .fetchall()
         )
-        return TransitionRecord(*row) if row else None
+        return [TransitionRecord(*r) for r in rows]
 
     def observation_sha(self, observation_id: str) -> str | None:
         row = (
@@ -294,14 +297,25 @@ class MemoryRepo:
         return [Neighbor(*r) for r in self.store.cursor().execute(sql, params).fetchall()]
 
     # annotation ---------------------------------------------------------------------------------------
-    def screens_to_annotate(self, run_id: str, app: str | None = None) -> list[ScreenRecord]:
-        """Screens whose annotation is not done (pending or failed), first seen first."""
-        return [s for s in self.screens(run_id, app) if s.annotation_status != "done"]
+    def screens_to_annotate(
+        self, run_id: str, app: str | None = None, producer: Producer | None = None
+    ) -> list[ScreenRecord]:
+        """Screens whose annotation is not done (pending or failed) — or, given the ``producer``
+        configured now, done by another source (another model, backend or prompt version, or
+        unknown) — first seen first."""
+        return [
+            s
+            for s in self.screens(run_id, app)
+            if s.annotation_status != "done"
+            or (producer is not None and not producer.same_source(s.annotation_producer))
+        ]
 
     def replace_functionalities(
-        self, run_id: str, screen: str, items: Sequence[FunctionalityWrite]
+        self, run_id: str, screen: str, items: Sequence[FunctionalityWrite], producer: Producer | None = None
     ) -> list[str]:
-        """Store a screen's annotation (replacing any earlier one) and mark it done, atomically."""
+        """Store a screen's annotation (replacing any earlier one) and who produced it, and mark it
+        done, atomically. ``producer`` goes on every row and on the screen (None: unknown)."""
+        made_by = producer.columns() if producer is not None else dict.fromkeys(PRODUCER_COLUMNS)
         row = self.store.cursor().execute("SELECT app FROM screens WHERE id = ?", [screen]).fetchone()
         if row is None:
             raise KeyError(f"no screen {screen!r}")
@@ -319,6 +333,7 @@ class MemoryRepo:
                     "label": item.label,
                     "description": item.description,
                     "element_bounds": item.element_bounds,
+                    **made_by,
                 }
             )
         keep = [r["id"] for r in rows]
@@ -326,19 +341,24 @@ class MemoryRepo:
             cur.execute(
                 "DELETE FROM functionalities WHERE screen_id = ? AND NOT list_contains(?, id)", [screen, keep]
             )
-            # Known ids keep their embedding: the text (part of the id) did not change.
-            self.store.upsert("functionalities", rows, update=False, cur=cur)
+            # Known ids keep their embedding (the text, part of the id, did not change; the rows
+            # carry no embedding column) but take the new producer.
+            self.store.upsert("functionalities", rows, cur=cur)
+            assign = ", ".join(f"{c} = ?" for c in PRODUCER_COLUMNS)
             cur.execute(
-                "UPDATE screens SET annotation_status = 'done', annotation_error = NULL WHERE id = ?",
-                [screen],
+                "UPDATE screens SET annotation_status = 'done', annotation_error = NULL, "
+                f"annotation_error_transient = NULL, {assign} WHERE id = ?",
+                [*made_by.values(), screen],
             )
         return keep
 
-    def mark_annotation_failed(self, screen: str, error: str) -> None:
+    def mark_annotation_failed(self, screen: str, error: str, *, transient: bool = False) -> None:
+        """Record a failed annotation; an earlier annotation (and its producer) stays in place."""
         with self.store.transaction() as cur:
             cur.execute(
-                "UPDATE screens SET annotation_status = 'failed', annotation_error = ? WHERE id = ?",
-                [error[:2000], screen],
+                "UPDATE screens SET annotation_status = 'failed', annotation_error = ?, "
+                "annotation_error_transient = ? WHERE id = ?",
+                [error[:2000], transient, screen],
             )
 
     def functionalities(self, run_id: str, app: str | None = None) -> list[FunctionalityRecord]:

@@ -198,6 +198,25 @@ MIGRATIONS: list[tuple[int, str, list[str]]] = [
             "CREATE INDEX idx_obs_run_app ON observations(run_id, app)",
         ],
     ),
+    (
+        5,
+        "provenance of annotations (backend, model, prompt, call) on functionalities and screens; failure kind",
+        [
+            *(
+                f"ALTER TABLE {table} ADD COLUMN {column} VARCHAR"
+                for table in ("functionalities", "screens")
+                for column in (
+                    "producer_backend",
+                    "producer_model",
+                    "producer_prompt_id",
+                    "producer_prompt_version",
+                    "producer_call_id",
+                )
+            ),
+            # Whether a failed annotation may succeed on an automatic retry (rate limit, 5xx) or not.
+            "ALTER TABLE screens ADD COLUMN annotation_error_transient BOOLEAN",
+        ],
+    ),
 ]
 
 LATEST_VERSION = MIGRATIONS[-1][0]

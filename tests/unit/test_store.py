@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import duckdb
 import pytest
 
 from openmobile_core.errors import BlobCorruptError, BlobNotFoundError, StoreError
 from openmobile_core.store import Store
+from openmobile_core.store.db import DB_FILENAME
 from openmobile_core.store.ids import stable_id
+from openmobile_core.store.memory import MemoryRepo
+from openmobile_core.store.records.producer import Producer
 from openmobile_core.store.runs import RunRepo
+from openmobile_core.store.schema import LATEST_VERSION, MIGRATIONS
 
 
 def _obs_rows(n: int, session: str = "s1") -> list[dict]:
@@ -26,12 +31,66 @@ def _obs_rows(n: int, session: str = "s1") -> list[dict]:
 
 
 def test_schema_is_migrated_once(data_dir):
+    assert [m[0] for m in MIGRATIONS] == [1, 2, 3, 4, 5] and LATEST_VERSION == 5
     with Store(data_dir) as store:
-        v = store.schema_version()
-        assert v >= 1
+        assert store.schema_version() == 5
+        assert store.count("schema_version") == 5
     with Store(data_dir) as store:  # reopening applies nothing twice
-        assert store.schema_version() == v
-        assert store.count("schema_version") == v
+        assert store.schema_version() == 5
+        versions = store.cursor().execute("SELECT version FROM schema_version ORDER BY version").fetchall()
+        assert [v[0] for v in versions] == [1, 2, 3, 4, 5]
+
+
+def _v3_database(data_dir) -> None:
+    """A data dir as code at schema v3 left it: migrations 1..3 only, with a few rows."""
+    data_dir.mkdir(parents=True, exist_ok=True)
+    con = duckdb.connect(str(data_dir / DB_FILENAME))
+    con.execute(
+        "CREATE TABLE schema_version (version INTEGER PRIMARY KEY, description VARCHAR, "
+        "applied_at TIMESTAMP DEFAULT current_timestamp)"
+    )
+    for version, description, statements in MIGRATIONS[:3]:
+        for statement in statements:
+            con.execute(statement)
+        con.execute("INSERT INTO schema_version (version, description) VALUES (?, ?)", [version, description])
+    con.execute(
+        "INSERT INTO observations (id, run_id, session_id, app, step, screenshot_sha, phash) "
+        "VALUES ('o1', 'r1', 's1', 'com.a', 0, ?, 'ff00'), ('o2', 'r1', 's1', 'com.a', 1, ?, 'ff01')",
+        ["a" * 64, "b" * 64],
+    )
+    con.execute(
+        "INSERT INTO screens (id, run_id, app, representative_observation_id, phash, member_count, "
+        "annotation_status, ordinal) VALUES ('scr1', 'r1', 'com.a', 'o1', 'ff00', 2, 'done', 0)"
+    )
+    con.execute(
+        "INSERT INTO functionalities (id, run_id, app, screen_id, type, label, description, ordinal) "
+        "VALUES ('f1', 'r1', 'com.a', 'scr1', 'functionality', 'Add', 'Adds an item.', 0)"
+    )
+    con.execute(
+        "INSERT INTO llm_calls (id, role, model, status, request_hash) VALUES ('c1', 'annotator', 'm', 'ok', 'h')"
+    )
+    con.close()
+
+
+def test_a_v3_file_is_upgraded_with_its_data(tmp_path):
+    data_dir = tmp_path / "old"
+    _v3_database(data_dir)
+    with Store(data_dir) as store:
+        assert store.schema_version() == LATEST_VERSION == 5
+        assert store.count("observations") == 2 and store.count("llm_calls") == 1
+        columns = {r[0] for r in store.cursor().execute("DESCRIBE observations").fetchall()}
+        assert "phash" not in columns  # v4 dropped it; the rows survived
+        repo = MemoryRepo(store)
+        [screen] = repo.screens("r1")
+        assert screen.annotation_status == "done" and screen.annotation_producer is None
+        [func] = repo.functionalities("r1")
+        assert (func.label, func.description, func.producer) == ("Add", "Adds an item.", None)
+        # Rows from before provenance was stored name no producer, so any configured one redoes them.
+        configured = Producer("offline", "offline:tree-annotator", "functionality_extraction", "1")
+        assert [s.id for s in repo.screens_to_annotate("r1", producer=configured)] == ["scr1"]
+        assert repo.screens_to_annotate("r1") == []
+    with Store(data_dir) as store:  # and reopening the upgraded file applies nothing again
+        assert store.count("schema_version") == 5
 
 
 def test_upserting_twice_leaves_counts_unchanged(data_dir):
@@ -79,6 +138,26 @@ def test_blob_roundtrip_and_corruption(data_dir):
             store.blobs.get("f" * 64)
         with pytest.raises(StoreError):
             store.blobs.path("../../etc/passwd")
+
+
+def test_put_repairs_a_corrupt_blob_of_the_right_size(data_dir):
+    with Store(data_dir) as store:
+        data = b"\x89PNG fake image bytes" * 100
+        sha = store.blobs.put(data)
+        path = store.blobs.path(sha)
+        flipped = bytearray(data)
+        flipped[len(data) // 2] ^= 0xFF
+        path.write_bytes(bytes(flipped))  # same size, wrong bytes: bit rot, a torn copy
+        with pytest.raises(BlobCorruptError):
+            store.blobs.get(sha)
+        assert store.blobs.put(data) == sha
+        assert path.read_bytes() == data and store.blobs.get(sha) == data
+        path.write_bytes(data[:10])  # truncated: repaired too
+        store.blobs.put(data)
+        assert store.blobs.get(sha) == data
+        path.unlink()  # missing: written again
+        store.blobs.put(data)
+        assert store.blobs.get(sha) == data
 
 
 def test_no_temp_files_left_after_put(data_dir):

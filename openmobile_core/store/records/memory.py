@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from openmobile_core.store.records.producer import Producer
+
 Direction = Literal["predecessor", "successor"]
 FunctionalityType = Literal["functionality", "data"]
 
@@ -31,6 +33,7 @@ class TransitionRecord:
     action_type: str = ""
     target_bounds: str | None = None
     target_label: str | None = None
+    changed: bool | None = None  # whether the action changed the screen (None: not recorded)
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +61,8 @@ class ScreenRecord:
     gt_state_id: str | None = None
     annotation_status: str = "pending"
     annotation_error: str | None = None
+    annotation_error_transient: bool | None = None  # whether that failure may pass on a retry
+    annotation_producer: Producer | None = None  # None: not annotated, or annotated before v5
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,3 +79,4 @@ class FunctionalityRecord:
     description: str
     element_bounds: str | None = None
     embedding_model: str | None = None
+    producer: Producer | None = None  # who wrote it (offline annotator or model); None before v5

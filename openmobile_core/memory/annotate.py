@@ -43,7 +43,7 @@ class AnnotateOutcome:
     failed: tuple[AnnotationFailure, ...]
     already_done: int  # done by the configured producer, left alone
     replaced: int = 0  # of ``annotated``: screens that had an earlier annotation (now replaced)
-    deferred: int = 0  # permanently failed screens not retried (``retry_permanent=False``)
+    deferred: int = 0  # of ``failed``: permanent failures not retried now (``retry_permanent=False``)
 
 
 def screen_title(xml: str) -> str:
@@ -120,15 +120,14 @@ def annotate_app(
     producer = client.producer(FUNCTIONALITY_EXTRACTION)
     screens = repo.screens(run_id, app)
     todo = screens if reannotate else repo.screens_to_annotate(run_id, app, producer)
-    deferred = 0
-    if not retry_permanent:
-        kept = [
-            s for s in todo if not (s.annotation_status == "failed" and s.annotation_error_transient is False)
-        ]
-        deferred = len(todo) - len(kept)
-        todo = kept
-    annotated = replaced = 0
     failed: list[AnnotationFailure] = []
+    if not retry_permanent:
+        # Still failed (the shard is not complete), but not paid for again until the next run.
+        left = [s for s in todo if s.annotation_status == "failed" and s.annotation_error_transient is False]
+        failed += [AnnotationFailure(s.id, s.annotation_error or "failed", False) for s in left]
+        todo = [s for s in todo if s not in left]
+    deferred = len(failed)
+    annotated = replaced = 0
     for batch in _batches(todo, BATCH):
         inputs: list[AnnotationInput] = []
         ready: list[ScreenRecord] = []

@@ -41,6 +41,11 @@ class RecordedRequest:
     body: dict[str, Any]
     at: float
 
+    def header(self, name: str) -> str | None:
+        """A request header by name, case-insensitively (``Authorization`` carries the API key)."""
+        wanted = name.lower()
+        return next((v for k, v in self.headers.items() if k.lower() == wanted), None)
+
     @property
     def messages(self) -> list[dict[str, Any]]:
         return self.body.get("messages", [])

@@ -25,6 +25,7 @@ def test_litellm_embedder_returns_unit_vectors_in_input_order():
         assert np.allclose(np.linalg.norm(vectors, axis=1), 1.0, atol=1e-5)
         assert np.allclose(vectors[0], vectors[2]) and not np.allclose(vectors[0], vectors[1])
         assert any(r.path.endswith("/embeddings") for r in server.requests)
+        assert all(r.header("Authorization") == "Bearer sk-test-1234" for r in server.requests)
 
 
 def test_embedding_failure_is_typed_and_transient_on_connection_loss():
@@ -51,6 +52,8 @@ def test_settings_choose_the_litellm_embedder(tmp_path, monkeypatch):
             embedder = embedder_for(settings)
             assert embedder.model_name == "litellm:openai/fake-embed"
             assert embedder.embed(["hello"]).shape == (1, 16)
+            (request,) = [r for r in server.requests if r.path.endswith("/embeddings")]
+            assert request.header("Authorization") == "Bearer sk-embed-5678"  # the key from the env var
         finally:
             close_all()
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image, ImageDraw
 
+from openmobile_core.config import SIM_STATUS_BAR_FRACTION, MemoryConfig
 from openmobile_core.errors import ImageDecodeError
 from openmobile_core.memory import phash as P
 from openmobile_core.sim import theme
@@ -48,6 +49,36 @@ def test_masking_makes_the_status_bar_irrelevant():
     assert P.phash_png(_png(dark)) != P.phash_png(_png(light))  # the mask is what made them equal
     assert P.status_bar_rows(theme.HEIGHT) == theme.STATUS_H
     assert P.phash_spec(16, True) == "phash16-mask" != P.phash_spec(16, False)
+
+
+def test_the_status_bar_comes_from_config_with_the_simulators_as_default():
+    assert MemoryConfig().status_bar_fraction == SIM_STATUS_BAR_FRACTION == theme.STATUS_H / theme.HEIGHT
+    # Another device's status bar: a taller band painted out, and hashes kept under their own spec.
+    taller = MemoryConfig(mask_status_bar=True, status_bar_fraction=0.1)
+    assert P.status_bar_rows(2000, taller.status_bar_fraction) == 200
+    assert P.phash_spec(16, True, 0.1) == "phash16-mask0.1" != P.phash_spec(16, True)
+    dark, light = _screen((0, 0, 0)), _screen((250, 250, 250))
+    ImageDraw.Draw(light).rectangle((0, 0, theme.WIDTH, 200), fill=(250, 250, 250))  # 200 rows, not 96
+    assert P.phash_png(_png(dark), mask=True) != P.phash_png(_png(light), mask=True)
+    assert P.phash_png(_png(dark), mask=True, mask_fraction=0.1) == P.phash_png(
+        _png(light), mask=True, mask_fraction=0.1
+    )
+
+
+def test_the_memory_core_imports_nothing_from_the_simulator():
+    import ast
+    from pathlib import Path
+
+    import openmobile_core.memory as memory
+
+    found = []
+    for path in Path(memory.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            found += [f"{path.name}: {n}" for n in names if n.startswith("openmobile_core.sim")]
+    assert found == []
 
 
 def test_masked_hash_ignores_the_simulated_clock():

@@ -97,6 +97,35 @@ def test_index_path_gives_the_same_answer_as_brute_force():
         assert indexed.long_term(s.id) == plain.long_term(s.id)
 
 
+def test_hnsw_index_above_the_brute_force_cutoff_gives_the_brute_force_answers(tmp_path):
+    from openmobile_core.memory.index import BRUTE_FORCE_MAX, IndexStore
+
+    rng = np.random.default_rng(2)
+    screens = [_screen(i) for i in range(420)]
+    funcs = [_func(s.id, j, f"f {s.id} {j}") for s in screens for j in range(6)]
+    centres = normalise(rng.normal(size=(40, 24)))
+    vectors = normalise(centres[rng.integers(40, size=len(funcs))] + 0.3 * rng.normal(size=(len(funcs), 24)))
+    assert len(funcs) - 6 > BRUTE_FORCE_MAX  # candidates of one focal screen: above the cut-off
+    index, built = IndexStore(tmp_path).ensure("r", APP, [f.id for f in funcs], vectors, "m")
+    assert built and index._hnsw is not None and len(index) > index.brute_force_max == BRUTE_FORCE_MAX
+    # The index itself (hnswlib) finds the exact nearest neighbours here.
+    probe = vectors[:5]
+    exact = np.argsort(-(probe @ vectors.T), axis=1)[:, :10]
+    assert [[h for h, _ in row] for row in index.query(probe, 10)] == [
+        [funcs[j].id for j in row] for row in exact.tolist()
+    ]
+    memory = AppMemory.build(APP, screens, [], funcs, vectors, "m")
+    plain = Retriever(memory, long_term_k=30, diversity_threshold=0.8)
+    indexed = Retriever(memory, long_term_k=30, diversity_threshold=0.8, index=index)
+    calls = []
+    original = index.query
+    index.query = lambda *a, **k: calls.append(1) or original(*a, **k)  # type: ignore[method-assign]
+    for s in screens[:25]:
+        got = indexed.long_term(s.id)
+        assert len(got) == 30 and got == plain.long_term(s.id)
+    assert len(calls) >= 25  # every answer came through the index
+
+
 def test_unembedded_and_empty_cases():
     screens = [_screen(0), _screen(1)]
     funcs = [_func("s0", 0, "a"), _func("s1", 0, "b")]

@@ -20,8 +20,9 @@ class AnnotationInput:
 
     ``screen_png`` is the paper's "Screen After" (the screen annotated); ``before_png`` with
     ``action_bounds`` is the previous screen with the action area boxed in red. ``hierarchy_xml``
-    and ``breadcrumb`` (e.g. "Settings > Network & internet") feed the offline annotator; the
-    paper's prompt does not show them to the model.
+    and ``breadcrumb`` (where the screen is, by its own name: the memory stage passes the screen's
+    title, e.g. "Network & internet") feed the offline annotator; the paper's prompt does not show
+    them to the model.
     """
 
     app_name: str

@@ -215,6 +215,7 @@ def app_graphml(store: Store, run_id: str, app: str) -> str:
             "member_count": s.member_count,
             "gt_state_id": s.gt_state_id,
             "annotation_status": s.annotation_status,
+            "annotated_by": s.annotation_producer.model if s.annotation_producer else None,
             "functionalities": funcs.get(s.id, 0),
         }
         for s in screens

@@ -1,29 +1,93 @@
-"""The exploration flow: one task run per app shard over the device pool."""
+"""The exploration flow: one task run per app shard over the device pool.
+
+A shard's params (``sessions``, ``steps``, ``policy`` and the walk's weights) say what its data is.
+Asked again with a larger session budget it is extended (the new sessions run, params updated); any
+other change (fewer sessions, other steps, policy or weights) is refused: start a new run instead.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from prefect import flow
 from prefect.task_runners import ThreadPoolTaskRunner
 
-from flows.sharding import collect, publish_table
-from openmobile_core.config import Settings
-from openmobile_core.sim.apps import user_packages
+from flows.entry import configure_process, run_settings
+from flows.sharding import ShardPlan, collect, open_shards, plan_shards, publish_table
+from openmobile_core.config import ExploreConfig, Settings
+from openmobile_core.device.pool import app_labels
+from openmobile_core.errors import ConfigError
 from openmobile_core.store.exploration import ExplorationRepo
-from openmobile_core.store.runs import RunRepo
+from openmobile_core.store.runs import RunRepo, validate_run_name
 from tasks.explore import explore_app_task
+from tasks.retry import with_retries
 from tasks.runtime import pool_for, store_for
 
 STAGE = "explore"
+# What defines a shard's data besides its session budget (ExploreConfig field names).
+DEFINING = ("steps", "policy", "element_weight", "scroll_weight", "back_weight", "long_press_ratio")
 
 
-def resolve_apps(apps: str | list[str] | None) -> list[str]:
-    if apps is None or apps == "all" or apps == ["all"]:
-        return user_packages()
-    if isinstance(apps, str):
-        apps = [a.strip() for a in apps.split(",") if a.strip()]
-    return list(apps)
+def explore_params(cfg: ExploreConfig) -> dict[str, Any]:
+    return {"sessions": cfg.sessions_per_app, **{k: getattr(cfg, k) for k in DEFINING}}
+
+
+def reconcile_params(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> dict[str, Any]:
+    """Extend a shard to a larger session budget; refuse any other change (see the module doc)."""
+    changed = [k for k in DEFINING if k in recorded and k in asked and recorded[k] != asked[k]]
+    if changed:
+        was = ", ".join(f"{k} {recorded[k]!r}" for k in changed)
+        now = ", ".join(f"{k} {asked[k]!r}" for k in changed)
+        raise ConfigError(
+            f"explore shard {app} was explored with {was}; it cannot change to {now} "
+            "(start a new run with --run NAME)"
+        )
+    had, wants = int(recorded.get("sessions", 0)), int(asked["sessions"])
+    if wants < had:
+        raise ConfigError(
+            f"explore shard {app} has {had} sessions; {wants} would shrink it "
+            f"(ask for {had} or more to extend it, or start a new run with --run NAME)"
+        )
+    return {**recorded, "sessions": wants}
+
+
+def shard_settings(settings: Settings, params: dict[str, Any]) -> Settings:
+    """The settings a shard runs with: its own params over the invocation's."""
+    overrides = {f"explore.{k}": params[k] for k in DEFINING if k in params}
+    overrides["explore.sessions_per_app"] = params.get("sessions")
+    return settings.with_overrides(overrides)
+
+
+@dataclass(frozen=True, slots=True)
+class ExplorePlan:
+    settings: Settings  # with the run's seed
+    labels: dict[str, str]  # package → label, in the order asked
+    shards: ShardPlan
+
+    @property
+    def sessions(self) -> int:
+        """Sessions the run will hold for these apps once the plan is done."""
+        todo = {w.app: int(w.params["sessions"]) for w in self.shards.todo}
+        return sum(todo.get(a, self.settings.explore.sessions_per_app) for a in self.labels)
+
+
+def plan_explore(
+    settings: Settings,
+    run: str,
+    apps: str | list[str] | None = None,
+    seed: int | None = None,
+    shard_params: dict[str, dict[str, Any]] | None = None,
+) -> ExplorePlan:
+    """Check everything before any work starts: the run name and seed, the apps (known to the pool),
+    and each shard's params against what it recorded. Writes nothing; raises ``OpenMobileError``."""
+    validate_run_name(run)
+    wanted = settings.explore.apps if apps is None else apps
+    labels = app_labels(settings.devices.spec, settings.devices, wanted)
+    settings = run_settings(settings, run, seed)  # opens the store: after the checks that need none
+    asked = {app: (shard_params or {}).get(app) or explore_params(settings.explore) for app in labels}
+    shards = plan_shards(RunRepo(store_for(settings.data_dir)), run, STAGE, asked, reconcile_params)
+    return ExplorePlan(settings, labels, shards)
 
 
 @flow(name="explore", task_runner=ThreadPoolTaskRunner(max_workers=16), log_prints=True)
@@ -36,12 +100,15 @@ def explore_flow(
     policy: str | None = None,
     seed: int | None = None,
     config: dict[str, Any] | None = None,
-    force: bool = False,
+    shard_params: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """Explore ``apps`` (default: every app of the simulated phone) for ``sessions_per_app`` sessions.
+    """Explore ``apps`` (default: ``explore.apps``; ``all`` is every app the pool knows) for
+    ``sessions_per_app`` sessions.
 
     ``config`` is the effective configuration (as JSON data) read by the entry point; the other
-    parameters override it. Shards already done are skipped unless ``force``.
+    parameters override it. ``seed`` is the seed asked for explicitly (an existing run keeps its
+    own; a different one is refused). ``shard_params`` (app → recorded params) runs those shards
+    with their own parameters (``rerun`` passes them). Shards done with the same params are skipped.
     """
     settings = Settings.model_validate(config or {}).with_overrides(
         {
@@ -49,40 +116,32 @@ def explore_flow(
             "explore.steps": steps,
             "explore.policy": policy,
             "devices.spec": devices,
-            "seed": seed,
         }
     )
-    explore = settings.explore
-    targets = resolve_apps(apps if apps is not None else explore.apps)
+    configure_process(settings)
+    plan = plan_explore(settings, run, apps, seed, shard_params)
+    settings = plan.settings
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     runs.ensure_run(run, settings.model_dump(mode="json"), settings.seed)
+    open_shards(runs, plan.shards)
     pool = pool_for(settings.devices, settings.seed)
+    explore = settings.explore
     print(
-        f"explore run {run}: {len(targets)} apps × {explore.sessions_per_app} sessions × "
-        f"{explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), policy {explore.policy}"
+        f"explore run {run} (seed {settings.seed}): {len(plan.labels)} apps × {explore.sessions_per_app} "
+        f"sessions × {explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), "
+        f"policy {explore.policy}"
     )
+    task = with_retries(explore_app_task, settings.orchestration)
     futures = {}
-    skipped = []
-    for app in targets:
-        params = {"sessions": explore.sessions_per_app, "steps": explore.steps, "policy": explore.policy}
-        shard = runs.ensure_shard(run, STAGE, app, params=params)
-        existing = runs.shard(shard)
-        if existing is not None and existing.status == "done" and not force:
-            skipped.append(app)
-            continue
-        futures[app] = explore_app_task.with_options(
-            retries=settings.orchestration.retries,
-            retry_delay_seconds=[
-                settings.orchestration.retry_delay * 2**i
-                for i in range(max(1, settings.orchestration.retries))
-            ],
-        ).submit(run, app, shard, explore.sessions_per_app, settings)
+    for work in plan.shards.todo:
+        one = shard_settings(settings, work.params)
+        futures[work.app] = task.submit(run, work.app, work.shard_id, one.explore.sessions_per_app, one)
 
-    summary = collect(STAGE, run, futures, skipped)
+    summary = collect(STAGE, run, futures, list(plan.shards.skipped))
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary(run)}
     rows = []
-    for app in targets:
+    for app in plan.labels:
         r = stats.get(app, {})
         rows.append(
             {

@@ -1,4 +1,10 @@
-"""The memory flow: one task run per app shard (dedup → annotate → embed → index)."""
+"""The memory flow: one task run per app shard (dedup → annotate → embed → index).
+
+A memory shard's params are what its result depends on: the app's explored observations, the
+memory config and the annotator. A done shard with the same params is skipped (the rule every
+flow shares); a change to any of them (e.g. an extended exploration, another annotator) runs it
+again, and every step is idempotent, so only the new work costs anything.
+"""
 
 from __future__ import annotations
 
@@ -7,48 +13,63 @@ from typing import Any
 from prefect import flow
 from prefect.task_runners import ThreadPoolTaskRunner
 
-from flows.sharding import collect, publish_table
+from flows.entry import configure_process, run_settings
+from flows.sharding import collect, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
 from openmobile_core.memory.build import ALL_APPS
+from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.memory import MemoryRepo
 from openmobile_core.store.runs import RunRepo
 from tasks.memory import memory_app_task
+from tasks.retry import with_retries
 from tasks.runtime import store_for
 
 STAGE = "memory"
 
 
+def memory_params(settings: Settings, observations: int) -> dict[str, Any]:
+    return {
+        "observations": observations,
+        "memory": settings.memory.model_dump(mode="json"),
+        "annotator": settings.models.annotator.model_dump(mode="json"),
+    }
+
+
+def _rebuild(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> dict[str, Any]:
+    return asked  # any change is honoured by running the shard again
+
+
 @flow(name="memory", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
 def memory_flow(
-    run: str, apps: list[str] | None = None, config: dict[str, Any] | None = None
+    run: str,
+    apps: list[str] | None = None,
+    config: dict[str, Any] | None = None,
+    seed: int | None = None,
 ) -> dict[str, Any]:
     """Build the global environment memory of ``run`` for ``apps`` (default: every explored app; with
-    ``memory.per_app: false`` one global shard ``*`` over the whole run).
-
-    Every step is idempotent, so the flow always runs every shard: a rerun re-reads cached hashes,
-    makes no model call for annotated screens and adds no rows."""
+    ``memory.per_app: false`` one global shard ``*`` over the whole run). ``seed`` as in the explore
+    flow: the run keeps its own."""
     settings = Settings.model_validate(config or {})
+    configure_process(settings)
+    settings = run_settings(settings, run, seed, must_exist=True)
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
-    if runs.get_run(run) is None:
-        raise ValueError(f"no run {run!r} in {settings.data_dir}: explore it first")
     # Global dedup (memory.per_app: false) compares screens across apps, so it is one shard.
     targets = (apps or MemoryRepo(store).apps(run)) if settings.memory.per_app else [ALL_APPS]
+    seen = {r["app"]: int(r["observations"]) for r in ExplorationRepo(store).app_summary(run)}
+    asked = {
+        app: memory_params(settings, sum(seen.values()) if app == ALL_APPS else seen.get(app, 0))
+        for app in targets
+    }
+    plan = plan_shards(runs, run, STAGE, asked, _rebuild)
+    open_shards(runs, plan)
     print(
-        f"memory run {run}: {len(targets)} app(s); annotator {settings.models.annotator.model}, "
-        f"embeddings {settings.memory.embedding_model}"
+        f"memory run {run}: {len(targets)} app(s), {len(plan.skipped)} done earlier; annotator "
+        f"{settings.models.annotator.model}, embeddings {settings.memory.embedding_model}"
     )
-    futures = {}
-    for app in targets:
-        shard = runs.ensure_shard(run, STAGE, app, params={})
-        futures[app] = memory_app_task.with_options(
-            retries=settings.orchestration.retries,
-            retry_delay_seconds=[
-                settings.orchestration.retry_delay * 2**i
-                for i in range(max(1, settings.orchestration.retries))
-            ],
-        ).submit(run, app, shard, settings)
-    summary = collect(STAGE, run, futures, [])
+    task = with_retries(memory_app_task, settings.orchestration)
+    futures = {w.app: task.submit(run, w.app, w.shard_id, settings) for w in plan.todo}
+    summary = collect(STAGE, run, futures, list(plan.skipped))
     rows = []
     for app in targets:
         r = summary.done.get(app, {})

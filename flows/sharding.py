@@ -1,13 +1,65 @@
-"""Fan a stage's shards out as task runs, report progress and a per-shard table to the Prefect UI."""
+"""Plan a stage's shards (the one skip-done rule), fan them out as task runs, report progress and a
+per-shard table to the Prefect UI."""
 
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 from prefect.artifacts import create_progress_artifact, create_table_artifact, update_progress_artifact
 from prefect.futures import PrefectFuture, as_completed
+
+from openmobile_core.store.runs import RunRepo, shard_id
+
+# (app, params recorded on the shard, params asked for now) → the params to run it with; raises a
+# ConfigError when the stage cannot honour the change (e.g. fewer exploration sessions).
+Reconcile = Callable[[str, dict[str, Any], dict[str, Any]], dict[str, Any]]
+
+
+@dataclass(frozen=True, slots=True)
+class ShardWork:
+    app: str
+    shard_id: str
+    params: dict[str, Any]
+
+
+@dataclass(frozen=True, slots=True)
+class ShardPlan:
+    stage: str
+    run: str
+    todo: tuple[ShardWork, ...]
+    skipped: tuple[str, ...]
+
+
+def plan_shards(
+    runs: RunRepo, run: str, stage: str, asked: dict[str, dict[str, Any]], reconcile: Reconcile
+) -> ShardPlan:
+    """The skip-done rule, the same for every flow: a new shard runs with the params asked; an
+    existing one is reconciled with what it recorded, and is skipped only when it is done and the
+    reconciled params are the ones it recorded. Reads only: ``open_shards`` writes the plan."""
+    todo: list[ShardWork] = []
+    skipped: list[str] = []
+    for app, params in asked.items():
+        sid = shard_id(run, stage, app)
+        existing = runs.shard(sid)
+        if existing is None:
+            todo.append(ShardWork(app, sid, dict(params)))
+            continue
+        merged = reconcile(app, existing.params, params)
+        if existing.status == "done" and merged == existing.params:
+            skipped.append(app)
+        else:
+            todo.append(ShardWork(app, sid, merged))
+    return ShardPlan(stage, run, tuple(todo), tuple(skipped))
+
+
+def open_shards(runs: RunRepo, plan: ShardPlan) -> None:
+    """Create the planned shards and record the params each is about to run with."""
+    for work in plan.todo:
+        runs.ensure_shard(plan.run, plan.stage, work.app, params=work.params)
+        runs.set_params(work.shard_id, work.params)
 
 
 @dataclass

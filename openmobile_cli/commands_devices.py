@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, fail
+from openmobile_cli.context import console, ctx_of, fail, print_table
 from openmobile_core.errors import OpenMobileError
 
 
@@ -22,7 +22,8 @@ def register(app: typer.Typer) -> None:
         adb_port: Annotated[
             int | None,
             typer.Option(
-                "--adb-port", envvar="ANDROID_ADB_SERVER_PORT", help="adb server port for adb: specs"
+                "--adb-port",
+                help="adb server port for adb: specs (default: devices.adb_port, ANDROID_ADB_SERVER_PORT)",
             ),
         ] = None,
         timeout: Annotated[
@@ -81,7 +82,7 @@ def register(app: typer.Typer) -> None:
                     f"{r.seconds * 1000:.0f}",
                     r.error[:80],
                 )
-            console.print(table)
+            print_table(table)
             healthy = sum(r.healthy for r in reports)
             console.print(f"{healthy}/{len(reports)} healthy", highlight=False)
         if not all(r.healthy for r in reports):

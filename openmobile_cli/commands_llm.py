@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, fail
+from openmobile_cli.context import console, ctx_of, fail, print_table
 from openmobile_core.config import ROLES
 from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.llm import ModelClient, resolve_api_keys
@@ -59,6 +59,9 @@ def register(app: typer.Typer) -> None:
             keys = resolve_api_keys(settings.models, os.environ, roles=[role])
         except ConfigError as exc:
             raise fail(exc, 2) from None
+        from flows.entry import configure_process
+
+        configure_process(settings)
         # No store: a check must work while a flow holds the database, and it caches nothing.
         client = ModelClient(
             settings.models, api_keys=keys, retry=RetryPolicy(**settings.models.retry.model_dump())
@@ -146,4 +149,4 @@ def register(app: typer.Typer) -> None:
             f"{sum(r.tokens_out for r in rows):,}",
             _money(total),
         )
-        console.print(table)
+        print_table(table)

@@ -9,9 +9,10 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.commands_explore import report
-from openmobile_cli.context import console, ctx_of, err_console
+from openmobile_cli.context import console, ctx_of, err_console, fail, print_table
+from openmobile_cli.summaries import report
 from openmobile_core.config import Settings
+from openmobile_core.errors import OpenMobileError
 from openmobile_core.store.runs import RunRepo
 
 memory_app = typer.Typer(help="The global environment memory: unique screens, graph, functionalities, index.")
@@ -32,11 +33,16 @@ def _require_run(settings: Settings, run: str | None) -> str:
     return run
 
 
-def run_memory(settings: Settings, run: str, apps: list[str] | None = None) -> dict:
+def run_memory(settings: Settings, run: str, apps: list[str] | None = None, seed: int | None = None) -> dict:
+    from flows.entry import run_settings
     from flows.memory import memory_flow
 
-    with console.status(f"building memory of run {run} (dedup, annotation, embeddings, index)"):
-        return memory_flow(run=run, apps=apps, config=settings.model_dump(mode="json"))
+    try:
+        run_settings(settings, run, seed, must_exist=True)  # a conflicting seed fails before the flow
+        with console.status(f"building memory of run {run} (dedup, annotation, embeddings, index)"):
+            return memory_flow(run=run, apps=apps, seed=seed, config=settings.model_dump(mode="json"))
+    except OpenMobileError as exc:
+        raise fail(exc, 1 if exc.transient else 2) from None
 
 
 def quality_rows(settings: Settings, run: str) -> list[dict]:
@@ -64,7 +70,7 @@ def print_quality(rows: list[dict], run: str) -> None:
             num("purity", "{:.3f}"),
             num("ari", "{:.3f}"),
         )
-    console.print(table)
+    print_table(table)
 
 
 @memory_app.callback(invoke_without_command=True)
@@ -80,7 +86,8 @@ def memory(
         return
     settings = ctx_of(ctx).settings()
     run = _require_run(settings, run)
-    summary = run_memory(settings, run, [a.strip() for a in apps.split(",")] if apps else None)
+    wanted = [a.strip() for a in apps.split(",") if a.strip()] if apps else None
+    summary = run_memory(settings, run, wanted, ctx_of(ctx).explicit_seed())
     print_quality(quality_rows(settings, run), run)
     report(summary, "memory")
 

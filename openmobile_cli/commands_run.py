@@ -7,9 +7,12 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.commands_explore import report, run_explore
-from openmobile_cli.commands_memory import print_quality, quality_rows, run_memory
-from openmobile_cli.context import console, ctx_of
+from openmobile_cli.commands_memory import print_quality, quality_rows
+from openmobile_cli.context import console, ctx_of, fail, print_table
+from openmobile_cli.progress import follow
+from openmobile_cli.summaries import report
+from openmobile_core.errors import OpenMobileError
+from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.memory import MemoryRepo
 
 
@@ -23,19 +26,32 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
         simulated phone, then build its environment memory, with offline models (no emulator, no API key)."""
-        from flows.explore import resolve_apps
+        from flows.explore import plan_explore
+        from flows.pipeline import pipeline_flow
         from tasks.runtime import store_for
 
-        settings = ctx_of(ctx).settings(**{"devices.spec": devices})
-        apps = resolve_apps("all")
-        console.print(
-            f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(apps)} apps × "
-            f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
-            f"(models: {_models(settings)})"
-        )
-        summary = run_explore(settings, run, apps, sessions)
+        context = ctx_of(ctx)
+        settings = context.settings(**{"devices.spec": devices, "explore.sessions_per_app": sessions})
+        seed = context.explicit_seed()
         store = store_for(settings.data_dir)
-        from openmobile_core.store.exploration import ExplorationRepo
+        try:
+            plan = plan_explore(settings, run, "all", seed)
+            console.print(
+                f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
+                f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
+                f"(models: {_models(settings)}), then building its memory"
+            )
+            sessions_done = lambda: store.count("sessions", "run_id = ?", [run])  # noqa: E731
+            with follow(f"run {run}: explore, then memory", plan.sessions, sessions_done):
+                summaries = pipeline_flow(
+                    run=run,
+                    apps=list(plan.labels),
+                    sessions_per_app=sessions,
+                    seed=seed,
+                    config=settings.model_dump(mode="json"),
+                )
+        except OpenMobileError as exc:
+            raise fail(exc, 1 if exc.transient else 2) from None
 
         table = Table(title=f"exploration of run {run}")
         table.add_column("app", no_wrap=True)
@@ -50,10 +66,9 @@ def register(app: typer.Typer) -> None:
                 str(row["distinct_elements"]),
                 str(row["gt_states"]),
             )
-        console.print(table)
-        report(summary, "explore")
+        print_table(table)
+        report(summaries["explore"], "explore")
         console.print("\n[bold]memory[/bold]: dedup screens by pHash, annotate functionalities, embed, index")
-        memory_summary = run_memory(settings, run)
         print_quality(quality_rows(settings, run), run)
         repo = MemoryRepo(store)
         console.print(
@@ -65,7 +80,7 @@ def register(app: typer.Typer) -> None:
             f"next: `openmobile status --run {run}`, `openmobile memory report --run {run}`, "
             "`openmobile memory show SCREEN_ID`; docs/explore.md and docs/memory.md explain the tables"
         )
-        report(memory_summary, "memory")
+        report(summaries["memory"], "memory")
 
 
 def _models(settings) -> str:

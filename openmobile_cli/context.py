@@ -1,4 +1,5 @@
-"""What every command shares: the effective settings, read once, and a console."""
+"""What every command shares: the effective settings, read once, and a console that prints tables
+whole (identifiers are never cut, on a terminal or in a pipe)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from typing import Any
 
 import typer
 from rich.console import Console
+from rich.table import Table
 
 from openmobile_core.config import Settings, load_config
 from openmobile_core.errors import ConfigError, OpenMobileError
@@ -31,10 +33,16 @@ class AppContext:
             self._settings = _load(self.config_path, self.overrides)
         return self._settings
 
+    def explicit_seed(self) -> int | None:
+        """The seed a file, the environment or ``--seed`` asked for; None when none did (an existing
+        run then keeps its recorded seed)."""
+        settings = self.settings()
+        return settings.seed if "seed" in settings.model_fields_set else None
+
 
 def _load(path: Path | None, overrides: dict[str, Any]) -> Settings:
     try:
-        return load_config(path, overrides, dict(os.environ))
+        return load_config(path, overrides, env=os.environ)
     except ConfigError as exc:
         err_console.print(f"[red]configuration error[/red]\n{exc}", highlight=False)
         raise typer.Exit(2) from None
@@ -50,3 +58,22 @@ def ctx_of(ctx: typer.Context) -> AppContext:
 def fail(exc: OpenMobileError | str, code: int = 1) -> typer.Exit:
     err_console.print(f"[red]error:[/red] {exc}", highlight=False)
     return typer.Exit(code)
+
+
+def print_table(table: Table, out: Console | None = None) -> None:
+    """Print ``table`` without cutting a cell: off a terminal (CI logs, pipes) the table gets the
+    width it needs; on a terminal long cells fold onto the next line instead of ending in '…'."""
+    out = out or console
+    for column in table.columns:
+        if column.overflow == "ellipsis":
+            column.overflow = "fold"
+    if out.is_terminal:
+        out.print(table)
+        return
+    needed = out.measure(table, options=out.options.update(width=10_000)).maximum
+    width = out.width
+    out.width = max(width, needed)  # print(width=…) cannot exceed the console's own width
+    try:
+        out.print(table)
+    finally:
+        out.width = width

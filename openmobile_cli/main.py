@@ -23,7 +23,7 @@ import yaml
 from rich.table import Table
 from typer.core import TyperGroup
 
-from openmobile_cli.context import AppContext, console, ctx_of, err_console
+from openmobile_cli.context import AppContext, console, ctx_of, err_console, print_table
 from openmobile_core.config import redacted
 from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.store import Store
@@ -139,7 +139,7 @@ def status(
         return
     table = Table(title="shards")
     for column in ("run", "stage", "app", "slice", "status", "attempts", "last error"):
-        table.add_column(column)
+        table.add_column(column, no_wrap=column in ("run", "app"))
     colors = {"done": "green", "failed": "red", "running": "yellow", "pending": "white"}
     for s in shards:
         table.add_row(
@@ -151,7 +151,7 @@ def status(
             str(s.attempts),
             (s.last_error or "")[:80],
         )
-    console.print(table)
+    print_table(table)
 
 
 def _register() -> None:

@@ -1,13 +1,15 @@
 """The one configuration model (paper defaults), loaded once at the entry from YAML, env and flags.
 
-Precedence, lowest first: defaults → ``openmobile.yaml`` → ``OPENMOBILE_…`` environment variables
-(nested with ``__``, e.g. ``OPENMOBILE_EXPLORE__STEPS=12``) → CLI flags. Only entry points (the CLI,
-flow entry functions) call ``load_config``; the core receives the frozen result.
+Precedence, lowest first: defaults → ``openmobile.yaml`` → environment variables → CLI flags. The
+environment is ``OPENMOBILE_…`` (nested with ``__``, e.g. ``OPENMOBILE_EXPLORE__STEPS=12``) plus adb's
+own ``ANDROID_ADB_SERVER_PORT`` for ``devices.adb_port`` (``OPENMOBILE_DEVICES__ADB_PORT`` wins when
+both are set). Only entry points (the CLI, flow entry functions) call ``load_config``, handing it the
+environment; the core receives the frozen result and never reads ``os.environ``.
 """
 
 from __future__ import annotations
 
-import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
@@ -101,7 +103,17 @@ class DevicesConfig(_Section):
     stable_timeout: float = Field(default=5.0, gt=0)
     call_timeout: float = Field(default=20.0, gt=0)
     adb_host: str = Field(default="127.0.0.1", description="adb server of adb: pools")
-    adb_port: int = Field(default=5037, ge=1, le=65535, description="ANDROID_ADB_SERVER_PORT")
+    adb_port: int = Field(
+        default=5037,
+        ge=1,
+        le=65535,
+        description="adb server port (env: ANDROID_ADB_SERVER_PORT, or OPENMOBILE_DEVICES__ADB_PORT)",
+    )
+    app_labels: dict[str, str] = Field(
+        default_factory=dict,
+        description="adb: pools: package → app label (explore.apps 'all' means these packages); "
+        "a package without one is labelled by its name",
+    )
     emulator_snapshot: str = Field(default="openmobile", description="snapshot for reset=emulator_snapshot")
     sim: SimConfig = SimConfig()
 
@@ -261,9 +273,15 @@ def _read_yaml(path: Path) -> dict[str, Any]:
     return data
 
 
-def _env_overrides(env: dict[str, str]) -> dict[str, Any]:
-    """``OPENMOBILE_A__B=v`` → ``{"a": {"b": v}}`` so that env can beat the file key by key."""
+ADB_PORT_ENV = "ANDROID_ADB_SERVER_PORT"
+
+
+def _env_overrides(env: Mapping[str, str]) -> dict[str, Any]:
+    """``OPENMOBILE_A__B=v`` → ``{"a": {"b": v}}`` so that env can beat the file key by key; adb's own
+    ``ANDROID_ADB_SERVER_PORT`` is ``devices.adb_port`` unless ``OPENMOBILE_DEVICES__ADB_PORT`` is set."""
     out: dict[str, Any] = {}
+    if env.get(ADB_PORT_ENV, "").strip():
+        out["devices"] = {"adb_port": env[ADB_PORT_ENV].strip()}
     for name, value in env.items():
         if not name.startswith("OPENMOBILE_") or name == "OPENMOBILE_CONFIG":
             continue
@@ -292,10 +310,14 @@ def _describe(exc: ValidationError, origin: str) -> str:
 def load_config(
     path: Path | None = None,
     overrides: dict[str, Any] | None = None,
-    env: dict[str, str] | None = None,
+    *,
+    env: Mapping[str, str],
 ) -> Settings:
-    """Load the effective settings. Raises ``ConfigError`` naming file, key and problem."""
-    env = dict(os.environ) if env is None else env
+    """Load the effective settings from the file, the given environment (the entry passes
+    ``os.environ``) and flags. Raises ``ConfigError`` naming file, key and problem.
+
+    ``seed`` is in the result's ``model_fields_set`` only when a file, the environment or a flag set
+    it: an existing run keeps its recorded seed unless one is asked for explicitly."""
     if path is None and env.get("OPENMOBILE_CONFIG"):
         path = Path(env["OPENMOBILE_CONFIG"])
     if path is None and Path("openmobile.yaml").is_file():

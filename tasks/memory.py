@@ -7,17 +7,11 @@ from prefect.cache_policies import NO_CACHE
 
 from openmobile_core.config import Settings
 from openmobile_core.memory.stage import build_app_memory
-from tasks.retry import retry_if_transient
 from tasks.runtime import client_for, embedder_for, store_for
 from tasks.shards import shard_attempt
 
 
-@task(
-    name="memory-app",
-    cache_policy=NO_CACHE,
-    retry_condition_fn=retry_if_transient,
-    task_run_name="memory:{app}",
-)
+@task(name="memory-app", cache_policy=NO_CACHE, task_run_name="memory:{app}")
 def memory_app_task(run_id: str, app: str, shard_id: str, settings: Settings) -> dict:
     store = store_for(settings.data_dir)
     with shard_attempt(store, shard_id):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Mapping
 from pathlib import Path
 
 from openmobile_core.config import DevicesConfig, Settings
@@ -20,7 +21,6 @@ from openmobile_core.llm.keys import ApiKey, resolve_api_keys
 from openmobile_core.llm.prompts.text_input import TextInputPrompt
 from openmobile_core.llm.retry import RetryPolicy
 from openmobile_core.memory.embed import LITELLM_PREFIX, Embedder, make_embedder
-from openmobile_core.sim.apps import all_apps
 from openmobile_core.store import Store
 
 _lock = threading.Lock()
@@ -70,13 +70,16 @@ def client_for(settings: Settings) -> ModelClient:
 
 
 def text_source_for(
-    settings: Settings, run_id: str | None = None, shard_id: str | None = None
+    settings: Settings,
+    run_id: str | None = None,
+    shard_id: str | None = None,
+    app_names: Mapping[str, str] | None = None,
 ) -> RoleTextSource:
+    """Text for input fields from the ``text_input`` role; ``app_names`` (package → label, from the
+    pool) name the app in the request."""
     client = client_for(settings).bind(run_id=run_id, shard_id=shard_id)
     prompt = TextInputPrompt()
-    return RoleTextSource(
-        lambda request: client.run(prompt, request).text, app_names={a.package: a.label for a in all_apps()}
-    )
+    return RoleTextSource(lambda request: client.run(prompt, request).text, app_names=dict(app_names or {}))
 
 
 def embedder_for(settings: Settings) -> Embedder:

@@ -4,7 +4,9 @@ A spec names the devices: ``sim:4`` (four in-process simulated phones), ``adb:em
 emulator-5556`` (those adb serials) or ``adb:auto`` (every device adb lists). Devices are created
 lazily by a factory — ``SimDevice`` with a seed derived from the run seed and its index, or the
 uiautomator2 driver, imported only when an adb device is first made — so a sim pool never imports
-uiautomator2. ``size`` is the parallelism of every flow; across processes, a Prefect global
+uiautomator2 and an adb pool never imports the simulator. The pool also says which apps it can
+explore and their labels (``app_labels``): the simulated phone's own, or ``devices.app_labels`` and the
+packages asked for on an adb pool. ``size`` is the parallelism of every flow; across processes, a Prefect global
 concurrency limit named ``concurrency_name`` bounds the shards (see docs/devices.md).
 """
 
@@ -14,7 +16,7 @@ import hashlib
 import re
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
@@ -75,6 +77,45 @@ def concurrency_name(spec: str) -> str:
     """The Prefect global concurrency limit for a pool: ``sim:4`` → ``devices-sim-4``."""
     slug = re.sub(r"[^a-z0-9]+", "-", parse_spec(spec).text.lower()).strip("-")
     return f"devices-{slug}"
+
+
+def app_labels(spec: str, config: DevicesConfig, wanted: str | Sequence[str] = "all") -> dict[str, str]:
+    """package → label of the apps ``wanted`` (``'all'``, a comma-separated string or a list) on a pool
+    of ``spec``, in the order asked. Unknown apps are refused with a ``ConfigError`` naming the known
+    ones: on the simulated phone its registry; on an adb pool ``devices.app_labels`` when set (any
+    package otherwise: only the device knows what is installed), a package without a label named by
+    itself."""
+    kind = parse_spec(spec).kind
+    known = _sim_labels() if kind == "sim" else dict(config.app_labels)
+    packages = _wanted(wanted)
+    if packages is None:
+        if not known:
+            raise ConfigError(
+                f"device spec {spec!r}: explore.apps 'all' needs a list of packages on an adb pool "
+                "(--apps PKG,… or devices.app_labels)"
+            )
+        return known
+    if not packages:
+        raise ConfigError("no app given: name packages (comma-separated) or 'all'")
+    unknown = [p for p in packages if known and p not in known]
+    if unknown:
+        where = "the simulated phone" if kind == "sim" else "devices.app_labels"
+        raise ConfigError(f"unknown app(s) {', '.join(unknown)}; {where} has: {', '.join(known)}")
+    return {p: known.get(p, p) for p in packages}
+
+
+def _wanted(wanted: str | Sequence[str]) -> list[str] | None:
+    items = [a.strip() for a in wanted.split(",")] if isinstance(wanted, str) else [a.strip() for a in wanted]
+    items = [a for a in items if a]
+    if items == ["all"]:
+        return None
+    return list(dict.fromkeys(items))
+
+
+def _sim_labels() -> dict[str, str]:
+    from openmobile_core.sim.apps import all_apps  # lazily: an adb pool never imports the simulator
+
+    return {a.package: a.label for a in all_apps() if a.key != "launcher"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -196,6 +237,10 @@ class DevicePool:
     @property
     def concurrency_name(self) -> str:
         return concurrency_name(self.spec.text)
+
+    def app_labels(self, wanted: str | Sequence[str] = "all") -> dict[str, str]:
+        """The apps this pool can explore, with labels (see the module function ``app_labels``)."""
+        return app_labels(self.spec.text, self.config, wanted)
 
     def quarantined(self) -> list[str]:
         with self._cond:

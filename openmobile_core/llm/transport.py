@@ -2,12 +2,13 @@
 
 litellm is imported lazily (it takes seconds), so offline runs never pay for it. Its own retries
 are off (``num_retries=0`` and the OpenAI SDK's ``max_retries=0``): retrying is ``ModelCaller``'s job.
+Its process-wide settings are applied by ``configure_litellm``, which the entry (CLI command, flow)
+calls once before the first model call; this module changes no global state on import or on use.
 """
 
 from __future__ import annotations
 
 import logging
-import os
 import threading
 import time
 from dataclasses import dataclass, field
@@ -19,29 +20,36 @@ from openmobile_core.llm.retry import parse_retry_after
 FailureKind = Literal["rate_limit", "timeout", "server", "client"]
 
 _lock = threading.Lock()
-_module: Any = None
+_configured = False
+
+# The entry sets this before litellm is imported (see ``configure_litellm``): otherwise the import
+# fetches a cost map over the network, and prices (so recorded costs) would depend on the day.
+LOCAL_COST_MAP_ENV = ("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
 
 def litellm_module() -> Any:
-    """litellm, imported and configured once per process."""
-    global _module
-    with _lock:
-        if _module is None:
-            # Pin litellm to the cost map it ships: otherwise its import fetches one over the network,
-            # and prices (and so recorded costs) would depend on the day. An explicit setting wins.
-            os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
-            import litellm
+    """litellm (imported on first use)."""
+    import litellm
 
-            litellm.suppress_debug_info = True
-            litellm.turn_off_message_logging = True
-            # Drop parameters a provider does not accept (e.g. temperature on reasoning models)
-            # rather than failing every call with a 400.
-            litellm.drop_params = True
-            for name in ("LiteLLM", "LiteLLM Router", "LiteLLM Proxy"):
-                # litellm's debug logs echo request details; keep them out of our logs.
-                logging.getLogger(name).setLevel(logging.WARNING)
-            _module = litellm
-        return _module
+    return litellm
+
+
+def configure_litellm() -> None:
+    """Apply litellm's process-wide settings once: no debug banner, no message logging, drop the
+    parameters a provider does not accept (e.g. temperature on reasoning models) rather than failing
+    every call with a 400, and its loggers (which echo request details) at WARNING. Called by the
+    entry, after it set ``LOCAL_COST_MAP_ENV`` in the process environment."""
+    global _configured
+    with _lock:
+        if _configured:
+            return
+        litellm = litellm_module()
+        litellm.suppress_debug_info = True
+        litellm.turn_off_message_logging = True
+        litellm.drop_params = True
+        for name in ("LiteLLM", "LiteLLM Router", "LiteLLM Proxy"):
+            logging.getLogger(name).setLevel(logging.WARNING)
+        _configured = True
 
 
 @dataclass(frozen=True, slots=True)

@@ -48,9 +48,14 @@ class RunRepo:
         self.store = store
 
     def ensure_run(self, name: str, config: dict[str, Any], seed: int) -> str:
-        """Create the run (id = its name) or keep the existing one; returns the id."""
+        """Create the run (id = its name) or keep the existing one; returns the id.
+
+        A run has one seed: continuing it with another is refused (``StoreError``), never recorded."""
         validate_run_name(name)
         with self.store.transaction() as cur:
+            row = cur.execute("SELECT seed FROM runs WHERE id = ?", [name]).fetchone()
+            if row is not None and row[0] is not None and int(row[0]) != seed:
+                raise StoreError(f"run {name!r} has seed {row[0]}; it cannot continue with seed {seed}")
             cur.execute(
                 "INSERT INTO runs (id, config, seed, code_version) VALUES (?, ?, ?, ?) "
                 "ON CONFLICT (id) DO UPDATE SET updated_at = now()",
@@ -82,14 +87,23 @@ class RunRepo:
     def ensure_shard(
         self, run_id: str, stage: str, app: str, slice_: str = "", params: dict | None = None
     ) -> str:
+        """Create the shard with ``params``, or keep the existing one and its params untouched (a
+        change of parameters is the flow's decision: ``set_params`` once it is accepted)."""
         sid = shard_id(run_id, stage, app, slice_)
         with self.store.transaction() as cur:
             cur.execute(
                 "INSERT INTO shards (id, run_id, stage, app, slice, status, params) VALUES (?, ?, ?, ?, ?, 'pending', ?) "
-                "ON CONFLICT (id) DO UPDATE SET params = excluded.params",
+                "ON CONFLICT (id) DO NOTHING",
                 [sid, run_id, stage, app, slice_, json.dumps(params or {}, sort_keys=True)],
             )
         return sid
+
+    def set_params(self, sid: str, params: dict[str, Any]) -> None:
+        """Record the parameters a shard is about to run with (e.g. an extended session budget)."""
+        with self.store.transaction() as cur:
+            cur.execute(
+                "UPDATE shards SET params = ? WHERE id = ?", [json.dumps(params, sort_keys=True), sid]
+            )
 
     def mark_running(self, sid: str, flow_run_id: str | None = None, task_run_id: str | None = None) -> None:
         with self.store.transaction() as cur:

@@ -33,9 +33,9 @@ def register(app: typer.Typer) -> None:
         context = ctx_of(ctx)
         settings = context.settings(**{"devices.spec": devices, "explore.sessions_per_app": sessions})
         seed = context.explicit_seed()
-        store = store_for(settings.data_dir)
         try:
             plan = plan_explore(settings, run, "all", seed)
+            store = store_for(settings.data_dir)
             console.print(
                 f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
                 f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "

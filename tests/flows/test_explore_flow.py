@@ -9,6 +9,8 @@ from typer.testing import CliRunner
 
 from openmobile_cli.main import app
 from openmobile_core.config import Settings
+from openmobile_core.errors import ConfigError
+from openmobile_core.explore.session import SessionSpec
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.runs import RunRepo
 from tasks.runtime import close_all, store_for
@@ -89,6 +91,8 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
     args = [
         "--config",
         str(cfg),
+        "--seed",
+        "7",
         "explore",
         "--apps",
         ",".join(APPS),
@@ -130,6 +134,10 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
     store = store_for(data_dir)
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary("r1")}
     assert all(stats[a]["sessions"] == 3 and stats[a]["transitions"] == 15 for a in APPS)
+    # One seed per run: the rerun (no --seed) seeded its sessions from the run's seed 7, not 0.
+    seeds = store.cursor().execute("SELECT app, session_index, seed FROM sessions").fetchall()
+    assert len(seeds) == 9 and all(seed == SessionSpec("r1", a, i, 5, 7).seed for a, i, seed in seeds)
+    assert RunRepo(store).get_run("r1")["seed"] == 7
 
 
 def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir):
@@ -158,3 +166,63 @@ def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir)
     asyncio.run(create())
     summary = explore_flow(run="gcl", apps=APPS[:2], sessions_per_app=1, steps=2, config=config)
     assert sorted(summary["done"]) == sorted(APPS[:2]) and not summary["failed"], summary
+
+
+def test_a_larger_budget_extends_the_shard_and_other_changes_are_refused(prefect_server, data_dir):
+    from flows.explore import explore_flow
+
+    config = _settings(data_dir, devices={"spec": "sim:1"}).model_dump(mode="json")
+    app_ = APPS[:1]
+    first = explore_flow(run="x1", apps=app_, sessions_per_app=1, steps=3, config=config)
+    assert list(first["done"]) == app_
+    store = store_for(data_dir)
+    runs = RunRepo(store)
+    # More sessions: the shard runs again, adds the missing session, and says so truthfully.
+    more = explore_flow(run="x1", apps=app_, sessions_per_app=2, steps=3, config=config)
+    assert list(more["done"]) == app_ and not more["skipped"]
+    (shard,) = runs.shards(run_id="x1", stage="explore")
+    assert shard.status == "done" and shard.params["sessions"] == 2 and shard.params["steps"] == 3
+    assert ExplorationRepo(store).app_summary("x1")[0]["sessions"] == 2
+    before = store.table_counts()
+    # Fewer sessions, or other steps: refused before any task runs, nothing changes.
+    for kwargs in ({"sessions_per_app": 1, "steps": 3}, {"sessions_per_app": 2, "steps": 4}):
+        with pytest.raises(ConfigError, match=r"shrink|cannot change"):
+            explore_flow(run="x1", apps=app_, config=config, **kwargs)
+    assert store.table_counts() == before and runs.shards(run_id="x1")[0].params["sessions"] == 2
+
+
+def test_rerun_runs_each_failed_shard_with_its_own_params(prefect_server, data_dir):
+    runs = RunRepo(store_for(data_dir))
+    runs.ensure_run("p1", {}, seed=4)
+    own = {APPS[0]: {"sessions": 1, "steps": 2, "policy": "random"}, APPS[1]: {"sessions": 2, "steps": 4}}
+    for app_, params in own.items():
+        runs.mark_failed(runs.ensure_shard("p1", "explore", app_, params=params), "DeviceDisconnectedError")
+    close_all()
+    result = CliRunner().invoke(app, ["--data-dir", str(data_dir), "rerun", "--failed", "--run", "p1"])
+    assert result.exit_code == 0, result.output
+    store = store_for(data_dir)
+    rows = store.cursor().execute(
+        "SELECT app, count(*), min(steps), max(steps), min(seed) FROM sessions GROUP BY app"
+    )
+    got = {r[0]: r[1:4] for r in rows.fetchall()}
+    assert got == {APPS[0]: (1, 2, 2), APPS[1]: (2, 4, 4)}
+    assert {s.app: s.status for s in RunRepo(store).shards(run_id="p1")} == {a: "done" for a in own}
+
+
+def test_explore_on_adb_auto_honours_adbs_own_port_variable(prefect_server, data_dir, monkeypatch):
+    import adbutils._adb
+
+    from openmobile_core.device.adb_server import FakeAdbServer, sim_androids
+
+    monkeypatch.setattr(adbutils._adb, "adb_path", lambda *a, **k: pytest.fail("tried a real adb"))
+    server = FakeAdbServer(sim_androids(1, seed=2)).start()
+    try:
+        # What `openmobile sim serve` tells the user to do; OPENMOBILE_DEVICES__ADB_PORT is not set.
+        monkeypatch.setenv("ANDROID_ADB_SERVER_PORT", str(server.port))
+        args = ["--data-dir", str(data_dir), "explore", "--devices", "adb:auto", "--apps", APPS[0]]
+        result = CliRunner().invoke(app, [*args, "--sessions", "1", "--steps", "2", "--run", "adb1"])
+    finally:
+        server.stop()
+    assert result.exit_code == 0, result.output
+    serials = store_for(data_dir).cursor().execute("SELECT DISTINCT device_serial FROM sessions").fetchall()
+    assert serials == [("emulator-5554",)]

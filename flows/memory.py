@@ -16,6 +16,7 @@ from prefect.task_runners import ThreadPoolTaskRunner
 from flows.entry import configure_process, run_settings
 from flows.sharding import collect, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
+from openmobile_core.errors import ConfigError
 from openmobile_core.memory.build import ALL_APPS
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.memory import MemoryRepo
@@ -33,6 +34,20 @@ def memory_params(settings: Settings, observations: int) -> dict[str, Any]:
         "memory": settings.memory.model_dump(mode="json"),
         "annotator": settings.models.annotator.model_dump(mode="json"),
     }
+
+
+def memory_targets(settings: Settings, run: str, apps: list[str] | None) -> list[str]:
+    """The shards to build: ``apps`` (each must have been explored in ``run``), default every explored
+    app; with ``memory.per_app: false`` the one global shard. ``ConfigError`` for an unknown app."""
+    if not settings.memory.per_app:
+        return [ALL_APPS]
+    explored = MemoryRepo(store_for(settings.data_dir)).apps(run)
+    unknown = [a for a in apps or [] if a not in explored and a != ALL_APPS]
+    if unknown:
+        raise ConfigError(
+            f"app(s) {', '.join(unknown)} not explored in run {run!r}; explored: {', '.join(explored) or 'none'}"
+        )
+    return list(apps or explored)
 
 
 def _rebuild(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> dict[str, Any]:
@@ -55,7 +70,7 @@ def memory_flow(
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     # Global dedup (memory.per_app: false) compares screens across apps, so it is one shard.
-    targets = (apps or MemoryRepo(store).apps(run)) if settings.memory.per_app else [ALL_APPS]
+    targets = memory_targets(settings, run, apps)
     seen = {r["app"]: int(r["observations"]) for r in ExplorationRepo(store).app_summary(run)}
     asked = {
         app: memory_params(settings, sum(seen.values()) if app == ALL_APPS else seen.get(app, 0))

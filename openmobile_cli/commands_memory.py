@@ -35,10 +35,11 @@ def _require_run(settings: Settings, run: str | None) -> str:
 
 def run_memory(settings: Settings, run: str, apps: list[str] | None = None, seed: int | None = None) -> dict:
     from flows.entry import run_settings
-    from flows.memory import memory_flow
+    from flows.memory import memory_flow, memory_targets
 
     try:
-        run_settings(settings, run, seed, must_exist=True)  # a conflicting seed fails before the flow
+        # A conflicting seed or an app the run never explored fails before the flow.
+        memory_targets(run_settings(settings, run, seed, must_exist=True), run, apps)
         with console.status(f"building memory of run {run} (dedup, annotation, embeddings, index)"):
             return memory_flow(run=run, apps=apps, seed=seed, config=settings.model_dump(mode="json"))
     except OpenMobileError as exc:

@@ -12,10 +12,9 @@ from typing import Annotated, Any
 
 import typer
 from rich import box
-from rich.console import Console
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, fail
+from openmobile_cli.context import console, ctx_of, fail, print_table
 
 
 def register(app: typer.Typer) -> None:
@@ -53,7 +52,7 @@ def register(app: typer.Typer) -> None:
             str(sum(r["functionalities"] for r in rows)),
             style="bold",
         )
-        _print(table)
+        print_table(table)
 
     @sim.command("catalog")
     def catalog_cmd(
@@ -72,7 +71,7 @@ def register(app: typer.Typer) -> None:
         for a in data["apps"]:
             for t in a["templates"]:
                 table.add_row(t["id"], t["kind"], t["title"], str(len(t["functionalities"])))
-        _print(table)
+        print_table(table)
         rows = [_summary(a) for a in data["apps"]]
         console.print(
             f"{len(rows)} apps, {sum(r['templates'] for r in rows)} templates, "
@@ -120,7 +119,7 @@ def register(app: typer.Typer) -> None:
             table.add_column("error")
             for f in result.failures:
                 table.add_row(f.template_id, f.error)
-            _print(table)
+            print_table(table)
         console.print(
             f"{len(result)} templates rendered, {len(result.failures)} failed (seed {seed}) → "
             f"{out / 'index.html'}",
@@ -149,8 +148,3 @@ def _resolve(name: str) -> str:
             return a.package
     choices = ", ".join(a.package for a in all_apps())
     raise fail(f"no simulated app {name!r}; choose one of: {choices}", 2)
-
-
-def _print(table: Table) -> None:
-    # Piped or captured output gets a wide table instead of one folded to the default 80 columns.
-    (console if console.is_terminal else Console(width=160)).print(table)

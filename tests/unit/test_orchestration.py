@@ -165,6 +165,15 @@ def test_memory_shards_rerun_when_their_inputs_change(data_dir):
     assert len(plan_shards(runs, "r1", "memory", changed, lambda app, old, new: new).todo) == 1
 
 
+def test_memory_refuses_an_app_the_run_never_explored(data_dir):
+    from flows.memory import memory_targets
+
+    RunRepo(store_for(data_dir)).ensure_run("r1", {}, 0)
+    with pytest.raises(ConfigError, match=r"com\.nope not explored in run 'r1'; explored: none"):
+        memory_targets(_settings(data_dir), "r1", ["com.nope"])
+    assert memory_targets(_settings(data_dir, memory={"per_app": False}), "r1", None) == ["*"]
+
+
 # apps from the pool --------------------------------------------------------------------------------
 def test_a_sim_pool_knows_its_apps_and_refuses_unknown_ones():
     labels = app_labels("sim:2", DevicesConfig())

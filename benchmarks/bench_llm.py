@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from openmobile_core.llm import ModelClient
 from openmobile_core.llm.prompts.task_scoring import TASK_SCORING, ScoringInput
-from openmobile_core.llm.transport import litellm_module
+from openmobile_core.llm.transport import configure_litellm, litellm_module
 from openmobile_core.store import Store
 from tests.fakes.llm import FAST_RETRY, fake_models, scores_reply
 from tests.fakes.openai_server import FakeOpenAIServer
@@ -29,6 +29,7 @@ CALLS, CONCURRENCY, LATENCY = 64, 16, 0.2
 
 def main() -> None:
     ideal = CALLS / CONCURRENCY * LATENCY
+    configure_litellm()  # the entry applies litellm's process-wide settings
     litellm = litellm_module()
     with FakeOpenAIServer(scores_reply, latency=LATENCY) as server, tempfile.TemporaryDirectory() as tmp:
         # Warm up connection pools and litellm's lazy imports outside the timed parts.

@@ -34,11 +34,18 @@ class ShardPlan:
 
 
 def plan_shards(
-    runs: RunRepo, run: str, stage: str, asked: dict[str, dict[str, Any]], reconcile: Reconcile
+    runs: RunRepo,
+    run: str,
+    stage: str,
+    asked: dict[str, dict[str, Any]],
+    reconcile: Reconcile,
+    *,
+    redo: bool = False,
 ) -> ShardPlan:
     """The skip-done rule, the same for every flow: a new shard runs with the params asked; an
     existing one is reconciled with what it recorded, and is skipped only when it is done and the
-    reconciled params are the ones it recorded. Reads only: ``open_shards`` writes the plan."""
+    reconciled params are the ones it recorded, unless ``redo`` (an explicit request to redo the
+    stage's work, e.g. re-annotating every screen). Reads only: ``open_shards`` writes the plan."""
     todo: list[ShardWork] = []
     skipped: list[str] = []
     for app, params in asked.items():
@@ -48,7 +55,7 @@ def plan_shards(
             todo.append(ShardWork(app, sid, dict(params)))
             continue
         merged = reconcile(app, existing.params, params)
-        if existing.status == "done" and merged == existing.params:
+        if existing.status == "done" and merged == existing.params and not redo:
             skipped.append(app)
         else:
             todo.append(ShardWork(app, sid, merged))

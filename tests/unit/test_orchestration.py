@@ -160,6 +160,8 @@ def test_memory_shards_rerun_when_their_inputs_change(data_dir):
     assert plan_shards(runs, "r1", "memory", asked, lambda app, old, new: new).skipped == (SETTINGS_APP,)
     grown = {SETTINGS_APP: memory_params(settings, observations=30)}
     assert len(plan_shards(runs, "r1", "memory", grown, lambda app, old, new: new).todo) == 1
+    redo = plan_shards(runs, "r1", "memory", asked, lambda app, old, new: new, redo=True)
+    assert [w.app for w in redo.todo] == [SETTINGS_APP] and not redo.skipped
     other = settings.with_overrides({"models.annotator.model": "openai/gpt-4o-mini"})
     changed = {SETTINGS_APP: memory_params(other, observations=20)}
     assert len(plan_shards(runs, "r1", "memory", changed, lambda app, old, new: new).todo) == 1

@@ -212,7 +212,7 @@ def test_rerun_runs_each_failed_shard_with_its_own_params(prefect_server, data_d
 def test_explore_on_adb_auto_honours_adbs_own_port_variable(prefect_server, data_dir, monkeypatch):
     import adbutils._adb
 
-    from openmobile_core.device.adb_server import FakeAdbServer, sim_androids
+    from openmobile_core.sim.adb.server import FakeAdbServer, sim_androids
 
     monkeypatch.setattr(adbutils._adb, "adb_path", lambda *a, **k: pytest.fail("tried a real adb"))
     server = FakeAdbServer(sim_androids(1, seed=2)).start()

@@ -131,7 +131,7 @@ def test_every_command_reads_the_adb_port_from_the_environment(tmp_path, monkeyp
 def test_devices_command_honours_the_adb_port_variable(monkeypatch):
     import adbutils._adb
 
-    from openmobile_core.device.adb_server import FakeAdbServer, sim_androids
+    from openmobile_core.sim.adb.server import FakeAdbServer, sim_androids
 
     monkeypatch.setattr(adbutils._adb, "adb_path", lambda *a, **k: pytest.fail("tried a real adb"))
     server = FakeAdbServer(sim_androids(1, seed=3)).start()

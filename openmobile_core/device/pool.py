@@ -27,7 +27,6 @@ from openmobile_core.errors import (
     DeviceTimeoutError,
     NoDeviceAvailableError,
 )
-from openmobile_core.sim.seeds import derive_seed
 from openmobile_core.ui.hierarchy import parse_hierarchy
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -210,7 +209,9 @@ class DevicePool:
 
     def _default_factory(self, serial: str, index: int) -> Device:
         if self.spec.kind == "sim":
+            # lazily, like the simulator itself: an adb pool never imports openmobile_core.sim
             from openmobile_core.device.sim import SimDevice
+            from openmobile_core.sim.seeds import derive_seed
 
             return SimDevice(serial, seed=derive_seed(self.seed, index), config=self.config.sim)
         from openmobile_core.device.u2 import U2Device

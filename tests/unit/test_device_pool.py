@@ -11,9 +11,10 @@ import pytest
 from typer.testing import CliRunner
 
 from openmobile_core.config import DevicesConfig
-from openmobile_core.device.pool import DevicePool, PoolSpec, concurrency_name, derive_seed, parse_spec
+from openmobile_core.device.pool import DevicePool, PoolSpec, concurrency_name, parse_spec
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.errors import ConfigError, DeviceDisconnectedError, NoDeviceAvailableError
+from openmobile_core.sim.seeds import derive_seed
 
 
 def test_parse_specs():

@@ -206,9 +206,18 @@ def test_an_adb_pool_takes_apps_and_labels_from_the_config():
 
 def test_an_adb_pool_plan_never_imports_the_simulator(tmp_path):
     """What tasks/ and flows/ run for an adb pool (planning, labels, the task's text source) loads
-    nothing from openmobile_core.sim: real devices do not depend on the simulator."""
+    nothing from openmobile_core.sim: real devices do not depend on the simulator. On failure the
+    message names the modules that pulled the simulator in."""
     code = f"""
-import sys
+import builtins, json, sys
+importers = set()
+real_import = builtins.__import__
+def tracing_import(name, globals=None, locals=None, fromlist=(), level=0):
+    here = (globals or {{}}).get("__name__", "?")
+    if name.startswith("openmobile_core.sim") and not here.startswith("openmobile_core.sim"):
+        importers.add(f"{{here}} -> {{name}}")
+    return real_import(name, globals, locals, fromlist, level)
+builtins.__import__ = tracing_import
 from flows.explore import plan_explore
 from flows import memory, pipeline, rerun  # noqa: F401
 from openmobile_core.config import Settings
@@ -216,12 +225,14 @@ from tasks.runtime import text_source_for
 s = Settings.model_validate({{"data_dir": {str(tmp_path / "d")!r}, "devices": {{"spec": "adb:emulator-5554"}}}})
 plan = plan_explore(s, "r1", ["com.example.mail"])
 text_source_for(plan.settings, "r1", "s1", app_names=plan.labels)
-print([m for m in sys.modules if m.startswith("openmobile_core.sim")])
+loaded = [m for m in sys.modules if m.startswith("openmobile_core.sim")]
+print(json.dumps({{"loaded": loaded, "importers": sorted(importers)}}))
 """
     out = subprocess.run(
         [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, env=_env(), check=True
     )
-    assert out.stdout.strip() == "[]", out.stdout
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    assert found == {"loaded": [], "importers": []}, found["importers"]
 
 
 def _env() -> dict[str, str]:

@@ -42,7 +42,7 @@ def run_settings(settings: Settings, run: str, seed: int | None, *, must_exist: 
         return settings if seed is None else settings.with_overrides({"seed": seed})
     if seed is not None and seed != recorded["seed"]:
         raise ConfigError(
-            f"run {run!r} was created with seed {recorded['seed']}; seed {seed} conflicts "
-            f"(drop --seed to continue it, or start a new run with --run NAME)"
+            f"run {run!r} was created with seed {recorded['seed']}; seed {seed} conflicts (drop it from "
+            "--seed, the config file or OPENMOBILE_SEED to continue the run, or start a new one with --run NAME)"
         )
     return settings.model_copy(update={"seed": int(recorded["seed"])})

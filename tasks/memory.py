@@ -7,29 +7,14 @@ from prefect.cache_policies import NO_CACHE
 from prefect.runtime import task_run
 
 from openmobile_core.config import Settings
+from openmobile_core.device.pool import app_labels
 from openmobile_core.memory.stage import build_app_memory
-from tasks.retry import retry_if_transient
+from openmobile_core.store.memory import MemoryRepo
 from tasks.runtime import client_for, embedder_for, store_for
 from tasks.shards import shard_attempt
 
 
-def app_labels(settings: Settings) -> dict[str, str]:
-    """package → the app's name as a user sees it. Only a simulated pool knows its apps' labels
-    today (imported here only for one, so an adb: pool never loads the simulator); other packages
-    are named by themselves. To be supplied by the device pool."""
-    if not settings.devices.spec.startswith("sim:"):
-        return {}
-    from openmobile_core.sim.apps import all_apps
-
-    return {a.package: a.label for a in all_apps()}
-
-
-@task(
-    name="memory-app",
-    cache_policy=NO_CACHE,
-    retry_condition_fn=retry_if_transient,
-    task_run_name="memory:{app}",
-)
+@task(name="memory-app", cache_policy=NO_CACHE, task_run_name="memory:{app}")
 def memory_app_task(
     run_id: str, app: str, shard_id: str, settings: Settings, reannotate: bool = False
 ) -> dict:
@@ -43,7 +28,7 @@ def memory_app_task(
             run_id=run_id,
             app=app,
             config=settings.memory,
-            app_labels=app_labels(settings),
+            app_labels=app_labels(settings.devices.spec, settings.devices, MemoryRepo(store).apps(run_id)),
             # A retry re-annotates what failed transiently; the rejected and the invalid wait for
             # the next run (``memory --reannotate`` or a rerun), instead of being paid for again.
             reannotate=reannotate and first_attempt,

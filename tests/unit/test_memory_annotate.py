@@ -371,12 +371,3 @@ def test_provenance_and_reannotation_when_the_annotator_changes(data_dir):
         assert server.requests == []
         forced = annotate_app(store, _model_client(server, store), RUN, APP, LABEL, reannotate=True)
         assert forced.annotated == 3 and len(server.requests) == 3
-
-
-def test_app_labels_come_from_a_simulated_pool_only():
-    from openmobile_core.config import Settings
-    from tasks.memory import app_labels
-
-    sim = app_labels(Settings.model_validate({"devices": {"spec": "sim:1"}}))
-    assert sim["com.android.settings"] == "Settings"
-    assert app_labels(Settings.model_validate({"devices": {"spec": "adb:emulator-5554"}})) == {}

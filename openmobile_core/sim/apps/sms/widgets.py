@@ -1,23 +1,21 @@
-"""View helpers of the SMS Messenger screens (``apps/sms.py``): rows, bubbles, the compose bar."""
+"""View helpers of the SMS Messenger screens: time labels, conversation rows, message bubbles, the
+compose bar, and the handlers several screens share (block, delete, open)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from datetime import datetime
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import Ctx
-from openmobile_core.sim.apps.sms_data import (
+from openmobile_core.sim.apps.sms.state import (
     FONT_PX,
     SmsState,
     Thread,
-    clock,
-    day_label,
     find_thread,
     is_blocked,
     same_number,
     search_all,
-    when,
-    wrap,
 )
 from openmobile_core.sim.views import View
 
@@ -26,6 +24,38 @@ BUBBLE_W = 760
 END = 10**7  # a scroll offset past any list's end: the scroll helper clamps it to "show the newest"
 
 
+# time and text -------------------------------------------------------------------------------------
+def clock(t: datetime) -> str:
+    return f"{(t.hour - 1) % 12 + 1}:{t.minute:02d} {'AM' if t.hour < 12 else 'PM'}"
+
+
+def when(t: datetime, now: datetime) -> str:
+    """The conversation list's time label: the time today, else the weekday, else the date."""
+    days = (now.date() - t.date()).days
+    if days <= 0:
+        return clock(t)
+    if days == 1:
+        return "Yesterday"
+    if days < 7:
+        return t.strftime("%a")
+    return t.strftime("%b %-d") if t.year == now.year else t.strftime("%b %-d, %Y")
+
+
+def day_label(t: datetime, now: datetime) -> str:
+    days = (now.date() - t.date()).days
+    if days <= 0:
+        return "Today"
+    if days == 1:
+        return "Yesterday"
+    return t.strftime("%A, %B %-d") if t.year == now.year else t.strftime("%B %-d, %Y")
+
+
+def wrap(text: str, size: int, width: int, max_lines: int = 12) -> str:
+    """Break ``text`` at spaces into lines that fit ``width`` pixels (the renderer splits on newlines)."""
+    return "\n".join(T.wrap(text, size, width)[:max_lines])
+
+
+# rows, bubbles, compose bar and shared handlers ---------------------------------------------------
 def status_text(s: SmsState, t: Thread) -> str:
     parts = [
         "Blocked" if is_blocked(s, t.number) else "Not blocked",

@@ -1,54 +1,12 @@
-"""Records, seed data and text helpers of the SMS Messenger app (``apps/sms.py``)."""
+"""The SMS Messenger app's seed data: contacts, scripted conversations and automated senders drawn
+from the rng."""
 
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass
 from datetime import datetime, timedelta
 
-from openmobile_core.sim import theme as T
-
-FONT_SIZES = ["Small", "Medium", "Large", "Extra large"]
-FONT_PX = {"Small": 38, "Medium": 44, "Large": 50, "Extra large": 56}
-THEMES = ["Light", "Dark", "Black & White", "System default"]
-
-
-@dataclass
-class Message:
-    id: int
-    text: str
-    outgoing: bool
-    time: datetime
-
-
-@dataclass
-class Thread:
-    id: int
-    name: str  # the contact's name, or the number itself when it is not a contact
-    number: str
-    messages: list[Message]
-    unread: bool = False
-    archived: bool = False
-
-
-@dataclass
-class Contact:
-    name: str
-    number: str
-
-
-@dataclass
-class SmsState:
-    threads: list[Thread]
-    contacts: list[Contact]
-    blocked: list[str]  # blocked phone numbers, as displayed
-    next_id: int
-    font_size: str = "Medium"
-    delivery_reports: bool = False
-    send_on_enter: bool = True
-    char_counter: bool = False
-    theme: str = "System default"
-
+from openmobile_core.sim.apps.sms.state import SmsContact, SmsMessage, SmsState, Thread
 
 NAMES = [
     "Emma Johnson", "Liam Smith", "Olivia Brown", "Noah Davis", "Ava Martinez", "Ethan Wilson",
@@ -128,7 +86,7 @@ SERVICES = [
 
 def seed_state(rng: random.Random, now: datetime) -> SmsState:
     names = rng.sample(NAMES, rng.randint(28, 36))
-    contacts = [Contact(n, _number(rng)) for n in names]
+    contacts = [SmsContact(n, _number(rng)) for n in names]
     contacts.sort(key=lambda c: c.name)
     n_threads = rng.randint(16, 30)
     services = rng.sample(SERVICES, rng.randint(3, 5))
@@ -137,8 +95,8 @@ def seed_state(rng: random.Random, now: datetime) -> SmsState:
     threads: list[Thread] = []
     next_id = 1
     for who in [*people, *unknown, *services]:
-        if isinstance(who, Contact | str):
-            name, number = (who.name, who.number) if isinstance(who, Contact) else (who, who)
+        if isinstance(who, SmsContact | str):
+            name, number = (who.name, who.number) if isinstance(who, SmsContact) else (who, who)
             lines = _conversation(rng)
         else:
             name = number = who[0]
@@ -148,7 +106,7 @@ def seed_state(rng: random.Random, now: datetime) -> SmsState:
         times = _times(rng, end, [fresh for _, _, fresh in lines])
         msgs = []
         for (text, outgoing, _), t in zip(lines, times, strict=True):
-            msgs.append(Message(next_id, text, outgoing, t))
+            msgs.append(SmsMessage(next_id, text, outgoing, t))
             next_id += 1
         threads.append(Thread(0, name, number, msgs, unread=not msgs[-1].outgoing and rng.random() < 0.4))
     threads.sort(key=lambda t: t.messages[-1].time, reverse=True)
@@ -215,106 +173,3 @@ def _times(rng: random.Random, end: datetime, fresh: list[bool]) -> list[datetim
             prev = _daytime(rng, prev, 1)
         out.append(prev)
     return out[::-1]
-
-
-# text helpers ----------------------------------------------------------------------------------------
-def digits(text: str) -> str:
-    return "".join(ch for ch in text if ch.isdigit())
-
-
-def same_number(a: str, b: str) -> bool:
-    da, db = digits(a), digits(b)
-    return bool(da) and da[-10:] == db[-10:]
-
-
-def looks_like_number(text: str) -> bool:
-    return len(digits(text)) >= 3 and all(ch in "0123456789+()- " for ch in text)
-
-
-def clock(t: datetime) -> str:
-    return f"{(t.hour - 1) % 12 + 1}:{t.minute:02d} {'AM' if t.hour < 12 else 'PM'}"
-
-
-def when(t: datetime, now: datetime) -> str:
-    """The conversation list's time label: the time today, else the weekday, else the date."""
-    days = (now.date() - t.date()).days
-    if days <= 0:
-        return clock(t)
-    if days == 1:
-        return "Yesterday"
-    if days < 7:
-        return t.strftime("%a")
-    return t.strftime("%b %-d") if t.year == now.year else t.strftime("%b %-d, %Y")
-
-
-def day_label(t: datetime, now: datetime) -> str:
-    days = (now.date() - t.date()).days
-    if days <= 0:
-        return "Today"
-    if days == 1:
-        return "Yesterday"
-    return t.strftime("%A, %B %-d") if t.year == now.year else t.strftime("%B %-d, %Y")
-
-
-def wrap(text: str, size: int, width: int, max_lines: int = 12) -> str:
-    """Break ``text`` at spaces into lines that fit ``width`` pixels (the renderer splits on newlines)."""
-    return "\n".join(T.wrap(text, size, width)[:max_lines])
-
-
-# queries ---------------------------------------------------------------------------------------------
-def inbox(s: SmsState) -> list[Thread]:
-    return [t for t in by_time(s) if not t.archived]
-
-
-def archived_threads(s: SmsState) -> list[Thread]:
-    return [t for t in by_time(s) if t.archived]
-
-
-def by_time(s: SmsState) -> list[Thread]:
-    return sorted(
-        (t for t in s.threads if t.messages), key=lambda t: (t.messages[-1].time, t.id), reverse=True
-    )
-
-
-def find_thread(s: SmsState, tid: int | None) -> Thread | None:
-    return next((t for t in s.threads if t.id == tid), None)
-
-
-def find_message(t: Thread | None, mid: int | None) -> Message | None:
-    return next((m for m in t.messages if m.id == mid), None) if t is not None else None
-
-
-def named(s: SmsState, who: str) -> list[Thread]:
-    """Threads whose contact name (case-insensitive) or phone number matches ``who``."""
-    return [t for t in s.threads if t.name.lower() == who.strip().lower() or same_number(t.number, who)]
-
-
-def numbers_of(s: SmsState, who: str) -> list[str]:
-    found = [t.number for t in named(s, who)]
-    found += [x.number for x in s.contacts if x.name.lower() == who.strip().lower()]
-    return found or [who]
-
-
-def is_blocked(s: SmsState, number: str) -> bool:
-    return any(same_number(b, number) or b == number for b in s.blocked)
-
-
-def new_message_id(s: SmsState) -> int:
-    s.next_id += 1
-    return s.next_id - 1
-
-
-def suggest(s: SmsState, q: str) -> list[Contact]:
-    ql, qd = q.lower(), digits(q)
-    return [x for x in s.contacts if not q or ql in x.name.lower() or (qd and qd in digits(x.number))]
-
-
-def search_all(s: SmsState, q: str) -> tuple[list[Thread], list[tuple[Thread, Message]]]:
-    threads = by_time(s)
-    people = [t for t in threads if q in t.name.lower() or (digits(q) and digits(q) in digits(t.number))]
-    hits = sorted(
-        ((t, m) for t in threads for m in t.messages if q in m.text.lower()),
-        key=lambda tm: (tm[1].time, tm[1].id),
-        reverse=True,
-    )
-    return people, hits[:40]

@@ -1,0 +1,200 @@
+"""SMS Messenger's list and page screens: the conversation list, a conversation, its details and the
+archive."""
+
+from __future__ import annotations
+
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps.sms.state import (
+    SmsMessage,
+    SmsState,
+    archived_threads,
+    find_thread,
+    inbox,
+    is_blocked,
+    new_message_id,
+    same_number,
+)
+from openmobile_core.sim.apps.sms.widgets import (
+    PAD,
+    ask_delete,
+    block_label,
+    block_toggle,
+    bubbles,
+    clock,
+    compose,
+    focused,
+    status_text,
+    thread_key,
+    thread_row,
+)
+
+
+def main(app: App) -> None:
+    @app.screen(
+        "main",
+        title="Conversations",
+        kind="list",
+        funcs=[
+            (
+                "thread",
+                "Conversation",
+                "Open a conversation (contact, latest message and time); long-press it for actions",
+                "data",
+            ),
+            ("new", "Start conversation", "Start a new conversation with a contact or phone number"),
+            ("search", "Search", "Search messages and contact names"),
+            ("more", "More options", "Open archived conversations, mark all as read or settings"),
+        ],
+        state_key=lambda c: "" if inbox(c.state) else "empty",
+    )
+    def build(c: Ctx) -> None:
+        s: SmsState = c.state
+        c.ui.app_bar(
+            "Messages",
+            actions=(
+                ("search", "Search", focused(c, "search", "query"), c.f("search")),
+                ("more", "More options", c.go("main_more"), c.f("more")),
+            ),
+        )
+        threads = inbox(s)
+        new = focused(c, "new_conversation", "to")
+        if not threads:
+            c.ui.empty("No stored conversations have been found")
+            c.ui.button("Start a conversation", new, func=c.f("new"), style="outlined")
+            return
+        with c.ui.scroll("conversations_list"):
+            for t in threads:
+                thread_row(c, t, c.f("thread"))
+            c.ui.spacer(PAD + 120)
+        c.ui.fab("Start conversation", new, icon="message", func=c.f("new"))
+
+
+def thread(app: App) -> None:
+    @app.screen(
+        "thread",
+        title="Conversation",
+        kind="detail",
+        activity=".activities.ThreadActivity",
+        funcs=[
+            (
+                "message",
+                "Message",
+                "A message of the conversation; long-press to copy, forward or delete it",
+                "data",
+            ),
+            ("compose", "Type a message", "Type the text of a reply"),
+            ("send", "Send", "Send the typed message to this contact"),
+            ("more", "More options", "Open conversation details, archive, block and delete"),
+            ("unblock", "Unblock", "Unblock this number so that messages can be sent to it again"),
+        ],
+        state_key=lambda c: thread_key(c),
+    )
+    def build(c: Ctx) -> None:
+        s: SmsState = c.state
+        t = find_thread(s, c.arg("tid"))
+        if t is None:
+            c.ui.app_bar("Conversation", back=c.back())
+            c.ui.empty("This conversation was deleted")
+            return
+        c.ui.app_bar(
+            t.name,
+            back=c.back(),
+            actions=(("more", "More options", c.go("thread_more", tid=t.id), c.f("more")),),
+        )
+        compose_top = c.ui.bottom - 200
+        bubbles(c, s, t, compose_top)
+        c.ui.y = compose_top
+        if is_blocked(s, t.number):
+
+            def unblock() -> None:
+                s.blocked = [n for n in s.blocked if not same_number(n, t.number)]
+
+            c.ui.text("You blocked this number", size=T.TINY, color=T.TEXT2, align="center", h=50)
+            c.ui.buttons([("Unblock", unblock, c.f("unblock"))])
+            return
+
+        def send() -> None:
+            text = c.form("message").strip()
+            if text:
+                t.messages.append(SmsMessage(new_message_id(s), text, True, c.now()))
+                c.set_form("message", "")
+                c.set_arg("end", None)
+
+        compose(c, send, c.f("compose"), c.f("send"))
+
+
+def details(app: App) -> None:
+    @app.screen(
+        "details",
+        title="Conversation details",
+        kind="detail",
+        funcs=[
+            ("contact", "Contact", "The conversation's contact name and phone number", "data"),
+            ("stats", "Messages", "How many messages were received and sent, first and last", "data"),
+            ("block", "Block number", "Block or unblock this conversation's phone number"),
+            ("delete", "Delete conversation", "Delete this conversation after a confirmation"),
+        ],
+    )
+    def build(c: Ctx) -> None:
+        s: SmsState = c.state
+        t = find_thread(s, c.arg("tid"))
+        c.ui.app_bar("Details", back=c.back())
+        if t is None or not t.messages:
+            c.ui.empty("This conversation was deleted")
+            return
+        got = sum(not m.outgoing for m in t.messages)
+        first, last = t.messages[0].time, t.messages[-1].time
+        c.ui.row("Name", t.name, icon="person", func=c.f("contact"))
+        c.ui.row("Phone number", t.number, icon="phone", func=c.f("contact"))
+        c.ui.row(
+            "Messages", f"{got} received, {len(t.messages) - got} sent", icon="message", func=c.f("stats")
+        )
+        c.ui.row("First message", f"{first:%b %-d, %Y}, {clock(first)}", icon="calendar", func=c.f("stats"))
+        c.ui.row("Last message", f"{last:%b %-d, %Y}, {clock(last)}", icon="calendar", func=c.f("stats"))
+        c.ui.row("Status", status_text(s, t), icon="info", func=c.f("contact"))
+        c.ui.spacer(40)
+        c.ui.buttons(
+            [
+                ("Delete", ask_delete(c, tid=t.id), c.f("delete")),
+                (block_label(s, t), block_toggle(c, s, t, close=False), c.f("block")),
+            ]
+        )
+
+
+def archived(app: App) -> None:
+    @app.screen(
+        "archived",
+        title="Archived conversations",
+        kind="list",
+        activity=".activities.ArchivedConversationsActivity",
+        funcs=[
+            (
+                "thread",
+                "Archived conversation",
+                "Open an archived conversation; long-press it for actions",
+                "data",
+            ),
+            ("delete_all", "Delete all", "Delete all archived conversations after a confirmation"),
+            ("count", "Archived count", "How many conversations are archived", "data"),
+        ],
+        state_key=lambda c: "" if archived_threads(c.state) else "empty",
+    )
+    def build(c: Ctx) -> None:
+        s: SmsState = c.state
+        threads = archived_threads(s)
+        c.ui.app_bar(
+            "Archived",
+            back=c.back(),
+            actions=(("delete", "Delete all archived", ask_delete(c), c.f("delete_all")),) if threads else (),
+        )
+        if not threads:
+            c.ui.empty("No archived conversations have been found")
+            return
+        n = len(threads)
+        c.ui.text(
+            f"{n} archived conversation{'s' * (n != 1)}", size=T.SMALL, color=T.TEXT2, func=c.f("count")
+        )
+        with c.ui.scroll("archived_list"):
+            for t in threads:
+                thread_row(c, t, c.f("thread"))

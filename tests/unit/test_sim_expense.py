@@ -6,61 +6,29 @@ from datetime import date
 
 import pytest
 
-from openmobile_core.sim.apps.expense_data import money, parse_cents, week_start
-from openmobile_core.sim.checks import Check
+from openmobile_core.sim.apps.expense.state import money, parse_cents, week_start
 from openmobile_core.sim.phone import Phone
-from openmobile_core.ui.hierarchy import parse_hierarchy
+from tests.sim_driver import SimDriver
 
 EXPENSE = "com.arduia.expense"
 
 
-def _els(phone: Phone):
-    return parse_hierarchy(phone.hierarchy())
+def _in_rows(d: SimDriver, rid: str) -> list[str]:
+    """Texts of the ``rid`` views inside expense rows, top to bottom."""
+    rows = d.find_all(rid="expense_row")
+    return [t.text for t in d.find_all(rid=rid) if any(r.bounds.contains(*t.bounds.center) for r in rows)]
 
 
-def _find(phone: Phone, text: str):
-    """The topmost (last drawn) element showing ``text``."""
-    for e in reversed(_els(phone)):
-        if e.text == text or e.content_desc == text:
-            return e
-    raise AssertionError(f"no {text!r} on {phone.frame().state_id}")
+def _row_titles(d: SimDriver) -> list[str]:
+    return _in_rows(d, "title")
 
 
-def _tap(phone: Phone, text: str) -> None:
-    phone.tap(*_find(phone, text).bounds.center)
+def _row_subtitles(d: SimDriver) -> list[str]:
+    return _in_rows(d, "summary")
 
 
-def _by_rid(phone: Phone, rid: str):
-    return [e for e in _els(phone) if e.resource_id == f"{EXPENSE}:id/{rid}"]
-
-
-def _type_into(phone: Phone, rid: str, text: str) -> None:
-    field = next(e for e in _by_rid(phone, rid) if e.is_editable)
-    phone.tap(*field.bounds.center)
-    phone.clear_text()
-    phone.type_text(text)
-    phone.press_key("back")  # hide the keyboard
-
-
-def _row_titles(phone: Phone) -> list[str]:
-    rows = _by_rid(phone, "expense_row")
-    titles = _by_rid(phone, "title")
-    return [t.text for t in titles if any(r.bounds.contains(*t.bounds.center) for r in rows)]
-
-
-def _row_subtitles(phone: Phone) -> list[str]:
-    rows = _by_rid(phone, "expense_row")
-    return [
-        t.text for t in _by_rid(phone, "summary") if any(r.bounds.contains(*t.bounds.center) for r in rows)
-    ]
-
-
-def _check(phone: Phone, name: str, *args) -> bool:
-    return Check(EXPENSE, name, args)(phone)
-
-
-def _template(phone: Phone) -> str:
-    return phone.frame().screen.template_id
+def _template(d: SimDriver) -> str:
+    return d.phone.frame().screen.template_id
 
 
 @pytest.fixture
@@ -68,6 +36,11 @@ def phone() -> Phone:
     p = Phone(seed=0)
     p.launch(EXPENSE)
     return p
+
+
+@pytest.fixture
+def d(phone: Phone) -> SimDriver:
+    return SimDriver(phone, EXPENSE)
 
 
 def test_seeded_expenses_are_realistic():
@@ -85,149 +58,149 @@ def test_money_and_amount_parsing():
     assert parse_cents("0") is None and parse_cents("1.234") is None and parse_cents("abc") is None
 
 
-def test_home_totals_match_state(phone):
-    s = phone.app_state(EXPENSE)
+def test_home_totals_match_state(d):
+    s = d.state()
     today = date(2026, 10, 15)
     start = week_start(today, s.first_day)
     week = sum(e.cents for e in s.expenses if start <= e.day <= today)
     month = sum(e.cents for e in s.expenses if e.day.month == 10 and e.day.year == 2026)
-    assert [e.text for e in _by_rid(phone, "total")] == [money(week, s.currency), money(month, s.currency)]
+    assert d.texts("total") == [money(week, s.currency), money(month, s.currency)]
 
 
-def test_add_expense_with_category_and_date(phone):
-    _tap(phone, "Add expense")
+def test_add_expense_with_category_and_date(phone, d):
+    d.tap("Add expense", topmost=True)
     assert phone.frame().state_id == "expense.form"
-    _type_into(phone, "name", "Taxi to airport")
-    _type_into(phone, "amount", "42.5")
-    _tap(phone, "Category")
-    assert _template(phone) == "expense.category"
-    _tap(phone, "Transport")
-    assert _template(phone) == "expense.form"
-    _tap(phone, "Date")
-    assert _template(phone) == "expense.date"
-    _tap(phone, "14")  # the day wheel's upper neighbour: one day back
-    _tap(phone, "Sep")  # the month wheel's upper neighbour
-    assert _find(phone, "Mon, Sep 14, 2026")
-    _tap(phone, "OK")
-    assert "Mon, Sep 14, 2026" in [e.text for e in _els(phone)]
-    _type_into(phone, "note", "Early flight")
-    _tap(phone, "Save")
-    assert _check(phone, "expense_exists", "Taxi to airport", 42.5, "Transport")
-    assert _check(phone, "expense_date_is", "Taxi to airport", "2026-09-14")
-    assert _check(phone, "expense_note_contains", "Taxi to airport", "flight")
-    assert _template(phone) == "expense.home"
+    d.type_into("name", "Taxi to airport", submit=True)
+    d.type_into("amount", "42.5", submit=True)
+    d.tap("Category", topmost=True)
+    assert _template(d) == "expense.category"
+    d.tap("Transport", topmost=True)
+    assert _template(d) == "expense.form"
+    d.tap("Date", topmost=True)
+    assert _template(d) == "expense.date"
+    d.tap("14", topmost=True)  # the day wheel's upper neighbour: one day back
+    d.tap("Sep", topmost=True)  # the month wheel's upper neighbour
+    assert d.get("Mon, Sep 14, 2026", topmost=True)
+    d.tap("OK", topmost=True)
+    assert "Mon, Sep 14, 2026" in [e.text for e in d.elements()]
+    d.type_into("note", "Early flight", submit=True)
+    d.tap("Save", topmost=True)
+    assert d.check("expense_exists", "Taxi to airport", 42.5, "Transport")
+    assert d.check("expense_date_is", "Taxi to airport", "2026-09-14")
+    assert d.check("expense_note_contains", "Taxi to airport", "flight")
+    assert _template(d) == "expense.home"
 
 
-def test_invalid_amount_shows_error_and_saves_nothing(phone):
-    n = len(phone.app_state(EXPENSE).expenses)
-    _tap(phone, "Add expense")
-    _type_into(phone, "name", "Mystery")
-    _type_into(phone, "amount", "12.345")
-    _tap(phone, "Save")
-    assert _template(phone) == "expense.form"
-    assert _by_rid(phone, "error")[0].text.startswith("Enter an amount")
-    assert _check(phone, "expense_count_is", n) and _check(phone, "expense_absent", "Mystery")
+def test_invalid_amount_shows_error_and_saves_nothing(d):
+    n = len(d.state().expenses)
+    d.tap("Add expense", topmost=True)
+    d.type_into("name", "Mystery", submit=True)
+    d.type_into("amount", "12.345", submit=True)
+    d.tap("Save", topmost=True)
+    assert _template(d) == "expense.form"
+    assert d.find_all(rid="error")[0].text.startswith("Enter an amount")
+    assert d.check("expense_count_is", n) and d.check("expense_absent", "Mystery")
 
 
-def test_edit_expense_prefilled(phone):
-    first = _row_titles(phone)[0]
-    _tap(phone, first)
-    assert _template(phone) == "expense.detail"
-    _tap(phone, "Edit")
+def test_edit_expense_prefilled(phone, d):
+    first = _row_titles(d)[0]
+    d.tap(first, topmost=True)
+    assert _template(d) == "expense.detail"
+    d.tap("Edit", topmost=True)
     assert phone.frame().state_id == "expense.form#edit"
     eid = phone.s.stacks[EXPENSE][-1].args["expense"]  # names can repeat: the one the form edits
-    e = next(x for x in phone.app_state(EXPENSE).expenses if x.id == eid)
+    e = next(x for x in d.state().expenses if x.id == eid)
     assert e.name == first
-    assert next(f for f in _by_rid(phone, "amount") if f.is_editable).text == f"{e.cents / 100:.2f}"
-    _type_into(phone, "amount", "99.99")
-    _tap(phone, "Save")
-    assert _template(phone) == "expense.detail"
-    assert e.cents == 9999 and _check(phone, "expense_amount_is", first, 99.99)
-    assert money(9999, phone.app_state(EXPENSE).currency) in [x.text for x in _els(phone)]
+    assert next(f for f in d.find_all(rid="amount") if f.is_editable).text == f"{e.cents / 100:.2f}"
+    d.type_into("amount", "99.99", submit=True)
+    d.tap("Save", topmost=True)
+    assert _template(d) == "expense.detail"
+    assert e.cents == 9999 and d.check("expense_amount_is", first, 99.99)
+    assert money(9999, d.state().currency) in [x.text for x in d.elements()]
 
 
-def test_delete_expense_with_confirmation(phone):
-    _tap(phone, "See all expenses")
-    name = _row_titles(phone)[0]
-    _tap(phone, name)
-    _tap(phone, "Delete")
-    assert _template(phone) == "expense.delete"
-    _tap(phone, "CANCEL")
-    assert _template(phone) == "expense.detail"
-    _tap(phone, "Delete")
-    same = [e for e in phone.app_state(EXPENSE).expenses if e.name == name]
-    _tap(phone, "DELETE")
-    assert _template(phone) == "expense.list"
-    left = [e for e in phone.app_state(EXPENSE).expenses if e.name == name]
+def test_delete_expense_with_confirmation(d):
+    d.tap("See all expenses", topmost=True)
+    name = _row_titles(d)[0]
+    d.tap(name, topmost=True)
+    d.tap("Delete", topmost=True)
+    assert _template(d) == "expense.delete"
+    d.tap("CANCEL", topmost=True)
+    assert _template(d) == "expense.detail"
+    d.tap("Delete", topmost=True)
+    same = [e for e in d.state().expenses if e.name == name]
+    d.tap("DELETE", topmost=True)
+    assert _template(d) == "expense.list"
+    left = [e for e in d.state().expenses if e.name == name]
     assert len(left) == len(same) - 1
     if not left:
-        assert _check(phone, "expense_absent", name)
+        assert d.check("expense_absent", name)
 
 
-def test_list_scrolls_and_chips_filter(phone):
-    _tap(phone, "See all expenses")
-    before = _row_titles(phone)
+def test_list_scrolls_and_chips_filter(phone, d):
+    d.tap("See all expenses", topmost=True)
+    before = _row_titles(d)
     phone.swipe(540, 1900, 540, 900)
-    after = _row_titles(phone)
+    after = _row_titles(d)
     assert after != before
-    _tap(phone, "Food")
+    d.tap("Food", topmost=True)
     assert phone.frame().state_id == "expense.list#filtered"
-    subs = _row_subtitles(phone)
+    subs = _row_subtitles(d)
     assert subs and all(s.startswith("Food ·") for s in subs)
-    _tap(phone, "All")
+    d.tap("All", topmost=True)
     assert phone.frame().state_id == "expense.list"
-    assert any(not s.startswith("Food") for s in _row_subtitles(phone))
+    assert any(not s.startswith("Food") for s in _row_subtitles(d))
 
 
-def test_search_filters_by_name(phone):
-    _tap(phone, "Search")
-    field = next(e for e in _els(phone) if e.is_editable)
+def test_search_filters_by_name(phone, d):
+    d.tap("Search", topmost=True)
+    field = next(e for e in d.elements() if e.is_editable)
     phone.tap(*field.bounds.center)
-    name = phone.app_state(EXPENSE).expenses[0].name
+    name = d.state().expenses[0].name
     phone.type_text(name[:4].lower())
-    hits = _row_titles(phone)
+    hits = _row_titles(d)
     assert name in hits and all(name[:4].lower() in h.lower() for h in hits)
     phone.clear_text()
     phone.type_text("qqqq")
-    assert "No matching expenses" in [e.text for e in _els(phone)]
+    assert "No matching expenses" in [e.text for e in d.elements()]
 
 
-def test_statistics_bars_are_proportional(phone):
-    _tap(phone, "More options")
-    _tap(phone, "Statistics")
+def test_statistics_bars_are_proportional(phone, d):
+    d.tap("More options", topmost=True)
+    d.tap("Statistics", topmost=True)
     assert phone.frame().state_id == "expense.stats#month"
-    _tap(phone, "All time")
+    d.tap("All time", topmost=True)
     assert phone.frame().state_id == "expense.stats#all"
-    s = phone.app_state(EXPENSE)
+    s = d.state()
     totals = {}
     for e in s.expenses:
         totals[e.category] = totals.get(e.category, 0) + e.cents
-    cats = [e.text for e in _by_rid(phone, "category")]
+    cats = d.texts("category")
     assert cats == sorted(totals, key=lambda c: -totals[c])[: len(cats)]
-    bars = [e.bounds.right - e.bounds.left for e in _by_rid(phone, "bar")]
+    bars = [e.bounds.right - e.bounds.left for e in d.find_all(rid="bar")]
     assert bars == sorted(bars, reverse=True) and bars[0] > 2 * bars[-1]
-    _tap(phone, cats[0])
+    d.tap(cats[0], topmost=True)
     assert phone.frame().state_id == "expense.list#filtered"
 
 
-def test_settings_currency_and_first_day(phone):
-    _tap(phone, "More options")
-    _tap(phone, "Settings")
-    _tap(phone, "Currency")
-    _tap(phone, "Euro (EUR)")
-    assert _check(phone, "currency_is", "EUR")
-    _tap(phone, "First day of week")
-    _tap(phone, "Saturday")
-    assert _check(phone, "first_day_is", "Saturday")
-    before = phone.app_state(EXPENSE).reminder
-    _tap(phone, "Daily reminder")
-    assert _check(phone, "reminder_is", not before)
+def test_settings_currency_and_first_day(phone, d):
+    d.tap("More options", topmost=True)
+    d.tap("Settings", topmost=True)
+    d.tap("Currency", topmost=True)
+    d.tap("Euro (EUR)", topmost=True)
+    assert d.check("currency_is", "EUR")
+    d.tap("First day of week", topmost=True)
+    d.tap("Saturday", topmost=True)
+    assert d.check("first_day_is", "Saturday")
+    before = d.state().reminder
+    d.tap("Daily reminder", topmost=True)
+    assert d.check("reminder_is", not before)
     phone.press_key("back")
-    assert all(t.text.endswith(" EUR") for t in _by_rid(phone, "total"))
+    assert all(t.text.endswith(" EUR") for t in d.find_all(rid="total"))
 
 
-def test_category_total_checker(phone):
-    s = phone.app_state(EXPENSE)
+def test_category_total_checker(d):
+    s = d.state()
     food = sum(e.cents for e in s.expenses if e.category == "Food")
-    assert _check(phone, "category_total_is", "Food", food / 100)
-    assert not _check(phone, "category_total_is", "Food", food / 100 + 1)
+    assert d.check("category_total_is", "Food", food / 100)
+    assert not d.check("category_total_is", "Food", food / 100 + 1)

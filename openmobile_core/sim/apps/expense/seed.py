@@ -1,26 +1,24 @@
-"""The Expense app's typed state, seed data, and the money, date and query helpers it shares."""
+"""The Expense app's seed data: a couple of months of rent and everyday expenses drawn from the rng."""
 
 from __future__ import annotations
 
 import random
-import re
-from dataclasses import dataclass
 from datetime import date, datetime, timedelta
 
-CATEGORIES = ["Food", "Transport", "Housing", "Entertainment", "Health", "Shopping", "Utilities", "Other"]
-CURRENCIES = [
-    ("USD", "US Dollar ($)"),
-    ("EUR", "Euro (EUR)"),
-    ("GBP", "British Pound (GBP)"),
-    ("CAD", "Canadian Dollar (C$)"),
-    ("AUD", "Australian Dollar (A$)"),
-    ("JPY", "Japanese Yen (JPY)"),
-    ("INR", "Indian Rupee (INR)"),
-    ("MMK", "Myanmar Kyat (MMK)"),
-]
-PREFIX = {"USD": "$", "CAD": "C$", "AUD": "A$"}
-WEEK_STARTS = ["Monday", "Sunday", "Saturday"]
-MONTHS = ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"]
+from openmobile_core.sim.apps.expense.state import CATEGORIES, Expense, ExpenseState
+
+
+def seed_state(rng: random.Random, now: datetime) -> ExpenseState:
+    rows = seed_expenses(rng, now)
+    expenses = [Expense(i + 1, *row) for i, row in enumerate(rows)]
+    return ExpenseState(
+        expenses=expenses,
+        next_id=len(expenses) + 1,
+        currency=rng.choice(["USD", "USD", "USD", "EUR", "CAD"]),
+        first_day=rng.choice(["Monday", "Sunday"]),
+        reminder=rng.random() < 0.3,
+    )
+
 
 # category -> (name, low, high, note options)
 ITEMS: dict[str, list[tuple[str, float, float, list[str]]]] = {
@@ -82,25 +80,6 @@ ITEMS: dict[str, list[tuple[str, float, float, list[str]]]] = {
 }
 
 
-@dataclass
-class Expense:
-    id: int
-    name: str
-    cents: int
-    category: str
-    note: str
-    day: date
-
-
-@dataclass
-class ExpenseState:
-    expenses: list[Expense]
-    next_id: int
-    currency: str = "USD"
-    first_day: str = "Monday"
-    reminder: bool = False
-
-
 def seed_expenses(rng: random.Random, now: datetime) -> list[tuple[str, int, str, str, date]]:
     """(name, cents, category, note, date) over the last ~60 days, newest last, 20-45 of them."""
     today = now.date()
@@ -121,65 +100,3 @@ def seed_expenses(rng: random.Random, now: datetime) -> list[tuple[str, int, str
 
 def _month_before(today: date) -> date:
     return date(today.year - 1, 12, 1) if today.month == 1 else date(today.year, today.month - 1, 1)
-
-
-def money(cents: int, currency: str) -> str:
-    sign = "-" if cents < 0 else ""
-    whole, frac = divmod(abs(cents), 100)
-    body = f"{whole:,}.{frac:02d}"
-    prefix = PREFIX.get(currency)
-    return f"{sign}{prefix}{body}" if prefix else f"{sign}{body} {currency}"
-
-
-_AMOUNT = re.compile(r"^\d{1,7}(\.\d{0,2})?$|^\.\d{1,2}$")
-
-
-def parse_cents(text: str) -> int | None:
-    """'12', '12.5', '$1,250.00' -> cents; None when not a positive amount with at most 2 decimals."""
-    t = text.strip().replace(",", "").lstrip("$").strip()
-    if not _AMOUNT.match(t):
-        return None
-    whole, _, frac = t.partition(".")
-    cents = int(whole or "0") * 100 + int((frac + "00")[:2])
-    return cents if cents > 0 else None
-
-
-def week_start(today: date, first_day: str) -> date:
-    first = {"Monday": 0, "Sunday": 6, "Saturday": 5}.get(first_day, 0)
-    return today - timedelta(days=(today.weekday() - first) % 7)
-
-
-def nice_date(d: date) -> str:
-    return f"{d.strftime('%a')}, {MONTHS[d.month - 1]} {d.day}, {d.year}"
-
-
-def short_date(d: date) -> str:
-    return f"{MONTHS[d.month - 1]} {d.day}"
-
-
-def find_expense(s: ExpenseState, expense_id: int | None) -> Expense | None:
-    return next((e for e in s.expenses if e.id == expense_id), None)
-
-
-def newest_first(items: list[Expense]) -> list[Expense]:
-    return sorted(items, key=lambda e: (e.day, e.id), reverse=True)
-
-
-def in_category(s: ExpenseState, cat: str | None) -> list[Expense]:
-    return newest_first([e for e in s.expenses if cat is None or e.category == cat])
-
-
-def search_expenses(s: ExpenseState, query: str) -> list[Expense]:
-    q = query.strip().lower()
-    return newest_first([e for e in s.expenses if q in e.name.lower()]) if q else []
-
-
-def in_period(s: ExpenseState, tab: int, today: date) -> list[Expense]:
-    if tab == 0:
-        start = week_start(today, s.first_day)
-        return [e for e in s.expenses if start <= e.day <= today]
-    if tab == 1:
-        return [
-            e for e in s.expenses if (e.day.year, e.day.month) == (today.year, today.month) and e.day <= today
-        ]
-    return list(s.expenses)

@@ -1,5 +1,5 @@
-"""Expense's add/edit form with its category dialog and date picker, the delete confirmation, and the
-settings choice dialogs (currency, first day of week)."""
+"""Expense's editing screens: the add/edit form with its category dialog and date picker, and the
+delete confirmation."""
 
 from __future__ import annotations
 
@@ -8,11 +8,9 @@ from datetime import date
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
-from openmobile_core.sim.apps.expense_data import (
+from openmobile_core.sim.apps.expense.state import (
     CATEGORIES,
-    CURRENCIES,
     MONTHS,
-    WEEK_STARTS,
     Expense,
     ExpenseState,
     find_expense,
@@ -23,10 +21,7 @@ from openmobile_core.sim.apps.expense_data import (
 from openmobile_core.sim.patterns import choice_dialog, confirm_dialog
 
 
-def register_forms(app: App) -> None:
-    """Register the form, picker and dialog screens on ``app`` (called from ``ExpenseApp.register``)."""
-    S = ExpenseState
-
+def form(app: App) -> None:
     @app.screen(
         "form",
         title="Add expense",
@@ -42,8 +37,8 @@ def register_forms(app: App) -> None:
         ],
         state_key=lambda c: "edit" if c.arg("expense") is not None else "",
     )
-    def form(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: ExpenseState = c.state
         e = find_expense(s, c.arg("expense"))
         editing = c.arg("expense") is not None
         title = "Edit expense" if editing else "Add expense"
@@ -95,6 +90,8 @@ def register_forms(app: App) -> None:
                 c.ui.text(c.arg("error"), size=T.SMALL, color=T.DANGER, rid="error")
             c.ui.button("Save", save, func=c.f("save"))
 
+
+def category(app: App) -> None:
     choice_dialog(
         app,
         "category",
@@ -106,6 +103,8 @@ def register_forms(app: App) -> None:
         choose=lambda c, cat: c.set_below("category", cat),
     )
 
+
+def date_(app: App) -> None:
     @app.screen(
         "date",
         title="Select date",
@@ -119,7 +118,7 @@ def register_forms(app: App) -> None:
             ("today", "Today", "Jump to today's date"),
         ],
     )
-    def date_(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         base = date.fromisoformat(c.arg("day")) if c.arg("day") else c.now().date()
         y, m = c.arg("y", base.year), c.arg("m", base.month)
         ndays = calendar.monthrange(y, m)[1]
@@ -175,6 +174,8 @@ def register_forms(app: App) -> None:
         c.ui.spacer(60)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Today", today, c.f("today"))])
 
+
+def delete(app: App) -> None:
     confirm_dialog(
         app,
         "delete",
@@ -185,22 +186,6 @@ def register_forms(app: App) -> None:
         heading="Delete expense?",
         message=_doomed,
         on_confirm=_delete,
-    )
-    choice_dialog(
-        app,
-        "currency",
-        title="Currency",
-        options=[(label, code) for code, label in CURRENCIES],
-        attr="currency",
-        what="the currency amounts are shown in",
-    )
-    choice_dialog(
-        app,
-        "first_day",
-        title="First day of week",
-        options=WEEK_STARTS,
-        attr="first_day",
-        what="the day weeks start on",
     )
 
 

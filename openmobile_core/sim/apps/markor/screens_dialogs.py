@@ -1,13 +1,12 @@
-"""Markor's dialogs and context menu: create file/folder, rename, delete, move, share, sort, extension."""
+"""Markor's dialogs and context menu: create file or folder, rename, delete, move and share."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
 from openmobile_core.sim.app import App, Ctx
-from openmobile_core.sim.apps.markor_model import (
+from openmobile_core.sim.apps.markor.state import (
     EXTS,
-    SORTS,
     MarkorState,
     MdFile,
     find_file,
@@ -16,13 +15,10 @@ from openmobile_core.sim.apps.markor_model import (
     name_error,
     parent_of,
 )
-from openmobile_core.sim.patterns import choice_dialog, confirm_dialog, text_dialog
+from openmobile_core.sim.patterns import confirm_dialog, text_dialog
 
 
-def register_dialogs(app: App) -> None:
-    """Register the overlay screens on ``app`` (called from ``MarkorApp.register``)."""
-    S = MarkorState
-
+def new_file(app: App) -> None:
     @app.screen(
         "new_file",
         title="Create new file",
@@ -35,8 +31,8 @@ def register_dialogs(app: App) -> None:
             ("cancel", "Cancel", "Close without creating a file"),
         ],
     )
-    def new_file(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: MarkorState = c.state
         folder = c.arg("folder", "")
         ext = c.arg("ext") or s.default_ext
 
@@ -65,16 +61,19 @@ def register_dialogs(app: App) -> None:
             buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", create, c.f("create"))],
         )
 
-    def create_folder(c: Ctx, text: str) -> bool:
-        s: S = c.state
-        folder, name = c.arg("folder", ""), text.strip()
-        error = name_error(s, folder, name)
-        if error:
-            c.set_arg("error", error)
-            return False
-        s.folders.append(join_path(folder, name))
-        return True
 
+def _create_folder(c: Ctx, text: str) -> bool:
+    s: MarkorState = c.state
+    folder, name = c.arg("folder", ""), text.strip()
+    error = name_error(s, folder, name)
+    if error:
+        c.set_arg("error", error)
+        return False
+    s.folders.append(join_path(folder, name))
+    return True
+
+
+def new_folder(app: App) -> None:
     text_dialog(
         app,
         "new_folder",
@@ -84,9 +83,11 @@ def register_dialogs(app: App) -> None:
         ok="Create the folder",
         cancel="Close without creating a folder",
         message=lambda c: c.arg("error", ""),
-        on_ok=create_folder,
+        on_ok=_create_folder,
     )
 
+
+def file_menu(app: App) -> None:
     @app.screen(
         "file_menu",
         title="File options",
@@ -99,7 +100,7 @@ def register_dialogs(app: App) -> None:
             ("share", "Share", "Share the selected file or copy its text"),
         ],
     )
-    def file_menu(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         target = {"file": c.arg("file")} if c.arg("file") is not None else {"folder": c.arg("folder", "")}
         items = [
             ("Rename", lambda: c.replace("rename", **target), c.f("rename")),
@@ -112,29 +113,33 @@ def register_dialogs(app: App) -> None:
             ]
         c.ui.menu(items)
 
-    def old_name(c: Ctx) -> str:
-        f = find_file(c.state, c.arg("file"))
-        return f.name if f is not None else (c.arg("folder") or "").rsplit("/", 1)[-1]
 
-    def rename(c: Ctx, text: str) -> bool:
-        s: S = c.state
-        f = find_file(s, c.arg("file"))
-        folder = c.arg("folder")
-        name = text.strip()
-        if name == old_name(c):
-            return True
-        parent = f.folder if f is not None else parent_of(folder or "")
-        error = name_error(s, parent, name)
-        if error:
-            c.set_arg("error", error)
-            return False
-        if f is not None:
-            f.name = name
-            f.modified = c.now()
-        elif folder in s.folders:
-            move_folder(s, folder, join_path(parent, name))
+def _old_name(c: Ctx) -> str:
+    f = find_file(c.state, c.arg("file"))
+    return f.name if f is not None else (c.arg("folder") or "").rsplit("/", 1)[-1]
+
+
+def _rename(c: Ctx, text: str) -> bool:
+    s: MarkorState = c.state
+    f = find_file(s, c.arg("file"))
+    folder = c.arg("folder")
+    name = text.strip()
+    if name == _old_name(c):
         return True
+    parent = f.folder if f is not None else parent_of(folder or "")
+    error = name_error(s, parent, name)
+    if error:
+        c.set_arg("error", error)
+        return False
+    if f is not None:
+        f.name = name
+        f.modified = c.now()
+    elif folder in s.folders:
+        move_folder(s, folder, join_path(parent, name))
+    return True
 
+
+def rename(app: App) -> None:
     text_dialog(
         app,
         "rename",
@@ -144,31 +149,35 @@ def register_dialogs(app: App) -> None:
         ok="Rename the file or folder",
         cancel="Keep the current name",
         message=lambda c: c.arg("error", ""),
-        value=old_name,
-        on_ok=rename,
+        value=_old_name,
+        on_ok=_rename,
     )
 
-    def doomed(c: Ctx) -> str:
-        s: S = c.state
-        f = find_file(s, c.arg("file"))
-        if f is not None:
-            return f"Delete {f.name}? This can't be undone."
-        folder = c.arg("folder")
-        n = sum(1 for x in s.files if x.folder == folder or x.folder.startswith(f"{folder}/"))
-        return f"Delete folder {folder} and its {n} file" + ("" if n == 1 else "s") + "?"
 
-    def delete(c: Ctx) -> None:
-        s: S = c.state
-        f = find_file(s, c.arg("file"))
-        folder = c.arg("folder")
-        if f is not None and f in s.files:
-            s.files.remove(f)
-        elif folder in s.folders:
-            inside = folder + "/"
-            s.folders = [p for p in s.folders if p != folder and not p.startswith(inside)]
-            s.files = [x for x in s.files if x.folder != folder and not x.folder.startswith(inside)]
-        c.pop_to("main")
+def _doomed(c: Ctx) -> str:
+    s: MarkorState = c.state
+    f = find_file(s, c.arg("file"))
+    if f is not None:
+        return f"Delete {f.name}? This can't be undone."
+    folder = c.arg("folder")
+    n = sum(1 for x in s.files if x.folder == folder or x.folder.startswith(f"{folder}/"))
+    return f"Delete folder {folder} and its {n} file" + ("" if n == 1 else "s") + "?"
 
+
+def _delete(c: Ctx) -> None:
+    s: MarkorState = c.state
+    f = find_file(s, c.arg("file"))
+    folder = c.arg("folder")
+    if f is not None and f in s.files:
+        s.files.remove(f)
+    elif folder in s.folders:
+        inside = folder + "/"
+        s.folders = [p for p in s.folders if p != folder and not p.startswith(inside)]
+        s.files = [x for x in s.files if x.folder != folder and not x.folder.startswith(inside)]
+    c.pop_to("main")
+
+
+def delete(app: App) -> None:
     confirm_dialog(
         app,
         "delete",
@@ -177,11 +186,13 @@ def register_dialogs(app: App) -> None:
         confirm="Permanently delete the file or folder",
         cancel="Keep the file or folder",
         heading="Delete",
-        message=doomed,
-        on_confirm=delete,
+        message=_doomed,
+        on_confirm=_delete,
         pops=0,
     )
 
+
+def move(app: App) -> None:
     @app.screen(
         "move",
         title="Move to folder",
@@ -192,8 +203,8 @@ def register_dialogs(app: App) -> None:
             ("cancel", "Cancel", "Keep the file where it is"),
         ],
     )
-    def move(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
         targets = ["", *sorted(s.folders, key=str.lower)][:10]
 
@@ -218,6 +229,8 @@ def register_dialogs(app: App) -> None:
             buttons=[("Cancel", c.back(), c.f("cancel"))],
         )
 
+
+def share(app: App) -> None:
     @app.screen(
         "share",
         title="Share",
@@ -230,8 +243,8 @@ def register_dialogs(app: App) -> None:
             ("cancel", "Cancel", "Close without sharing"),
         ],
     )
-    def share(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
 
         def send(copy: bool) -> Callable[[], None]:
@@ -254,20 +267,3 @@ def register_dialogs(app: App) -> None:
             ],
             buttons=[("Cancel", c.back(), c.f("cancel"))],
         )
-
-    choice_dialog(
-        app,
-        "sort",
-        title="Sort by",
-        options=[(label, key) for key, label in SORTS],
-        attr="sort",
-        what="the order files are listed in",
-    )
-    choice_dialog(
-        app,
-        "default_ext",
-        title="Default file extension",
-        options=[(".md (Markdown)", ".md"), (".txt (Plain text)", ".txt")],
-        attr="default_ext",
-        what="the extension new files get",
-    )

@@ -5,6 +5,8 @@ from __future__ import annotations
 import random
 from datetime import datetime, timedelta
 
+from openmobile_core.sim.apps.markor.state import MarkorState, MdFile
+
 FOLDERS = ["Archive", "Journal", "Notes", "Recipes", "Travel", "Work", "Work/Meetings"]
 
 GROCERIES = [
@@ -311,3 +313,17 @@ def seed_files(rng: random.Random, now: datetime) -> list[tuple[str, str, str, d
                 modified = now - timedelta(minutes=rng.randint(45, 60 * 24 * 60))
             out.append((folder, name, files[name], modified.replace(second=0, microsecond=0)))
     return out
+
+
+def seed_state(rng: random.Random, now: datetime) -> MarkorState:
+    files = [
+        MdFile(i + 1, folder, name, content, modified)
+        for i, (folder, name, content, modified) in enumerate(seed_files(rng, now))
+    ]
+    return MarkorState(
+        folders=list(FOLDERS),
+        files=files,
+        next_id=len(files) + 1,
+        sort=rng.choice(["name", "name", "date"]),
+        line_numbers=rng.random() < 0.3,
+    )

@@ -1,0 +1,64 @@
+"""Markor's settings page and its sort-order and default-extension choices."""
+
+from __future__ import annotations
+
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps.markor.state import SORTS, MarkorState
+from openmobile_core.sim.patterns import choice_dialog, switch
+
+
+def settings(app: App) -> None:
+    @app.screen(
+        "settings",
+        title="Settings",
+        kind="settings",
+        activity=".activity.SettingsActivity",
+        funcs=[
+            ("line_numbers", "Show line numbers", "Show or hide line numbers in the editor"),
+            ("auto_save", "Auto-save", "Save files automatically while editing"),
+            ("view_mode", "Open in view mode", "Open files in view mode instead of the editor"),
+            ("default_ext", "Default file extension", "Choose the extension new files get"),
+            ("sort", "Sort order", "Choose how files are sorted"),
+            ("version", "Version", "The installed Markor version", "data"),
+        ],
+    )
+    def build(c: Ctx) -> None:
+        s: MarkorState = c.state
+        c.ui.app_bar("Settings", back=c.back())
+        with c.ui.scroll("settings_list"):
+            c.ui.header("Editor")
+            switch(c, "Show line numbers", "line_numbers", "line_numbers")
+            switch(c, "Auto-save", "auto_save", "auto_save", subtitle="Save while typing")
+            switch(c, "Open in view mode", "open_in_view", "view_mode", subtitle="Show files rendered first")
+            c.ui.header("Files")
+            c.ui.row(
+                "Default file extension",
+                s.default_ext,
+                on_click=c.go("default_ext"),
+                func=c.f("default_ext"),
+            )
+            c.ui.row("Sort order", dict(SORTS)[s.sort], on_click=c.go("sort"), func=c.f("sort"))
+            c.ui.header("About")
+            c.ui.row("Version", "2.11.1", func=c.f("version"))
+
+
+def sort(app: App) -> None:
+    choice_dialog(
+        app,
+        "sort",
+        title="Sort by",
+        options=[(label, key) for key, label in SORTS],
+        attr="sort",
+        what="the order files are listed in",
+    )
+
+
+def default_ext(app: App) -> None:
+    choice_dialog(
+        app,
+        "default_ext",
+        title="Default file extension",
+        options=[(".md (Markdown)", ".md"), (".txt (Plain text)", ".txt")],
+        attr="default_ext",
+        what="the extension new files get",
+    )

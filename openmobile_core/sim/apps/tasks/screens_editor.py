@@ -1,4 +1,4 @@
-"""The Tasks app's task editor, due-date picker and its choice and delete dialogs.
+"""Tasks' task editor and its due-date picker.
 
 The editor keeps its non-text values (due date, priority, list, completed) in its own stack entry's
 args; the picker and the choice dialogs stacked above it write into that entry, so nothing is saved
@@ -11,31 +11,18 @@ from collections.abc import Callable
 from datetime import date, timedelta
 from typing import Any
 
+import openmobile_core.sim.apps.tasks.state as D
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
-from openmobile_core.sim.apps import tasks_data as D
-from openmobile_core.sim.apps.tasks_data import Task, TasksState
-from openmobile_core.sim.patterns import choice_dialog, date_wheels, delete_record_dialog
-from openmobile_core.sim.views import Entry
+from openmobile_core.sim.apps.tasks.state import Task, TasksState
+from openmobile_core.sim.apps.tasks.widgets import new_args
+from openmobile_core.sim.patterns import date_wheels
 
-S = TasksState
 FULL_MONTHS = T.MONTH_NAMES
 FULL_WEEKDAYS = T.WEEKDAY_NAMES
 
 
-def edit_args(t: Task) -> dict[str, Any]:
-    due = t.due.isoformat() if t.due else None
-    return dict(id=t.id, due=due, priority=t.priority, list=t.list_name, done=t.done)
-
-
-def new_args(c: Ctx) -> dict[str, Any]:
-    s: S = c.state
-    name = s.filter[5:] if s.filter.startswith("list:") else s.default_list
-    due = c.now().date().isoformat() if s.filter == "today" else None
-    return dict(id=None, due=due, priority=s.default_priority, list=name, done=False)
-
-
-def register_editor(app: App) -> None:
+def edit(app: App) -> None:
     @app.screen(
         "edit",
         title="Task editor",
@@ -52,13 +39,12 @@ def register_editor(app: App) -> None:
             ("save", "Save", "Save the task with the entered details"),
         ],
     )
-    def edit(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: TasksState = c.state
         a = c.entry.args
         for key, value in new_args(c).items():
             a.setdefault(key, value)
         task = D.find(s, a.get("id"))
-        today = c.now().date()
 
         def save() -> None:
             title = c.form("title").strip()
@@ -87,52 +73,60 @@ def register_editor(app: App) -> None:
         if task is not None:
             actions = (("delete", "Delete task", delete, c.f("delete")), *actions)
         c.ui.app_bar("New task" if task is None else "Edit task", back=c.back(), actions=actions)
-        due = date.fromisoformat(a["due"]) if a["due"] else None
-        y, m, d = (due or today).year, (due or today).month, (due or today).day
-        with c.ui.scroll("editor"):
-            c.ui.field(
-                "title", "Task title", value=task.title if task else "", func=c.f("title"), rid="task_title"
-            )
-            c.ui.field(
-                "description",
-                "Description",
-                value=task.description if task else "",
-                multiline=True,
-                lines=2,
-                func=c.f("description"),
-                rid="task_description",
-            )
-            c.ui.spacer(16)
-            c.ui.row(
-                "Due date",
-                D.fmt_due(due, today) if due else "No due date",
-                on_click=c.go("due_picker", y=y, m=m, d=d),
-                func=c.f("due"),
-                rid="due_row",
-            )
-            c.ui.row(
-                "Priority",
-                D.PRIORITY_LABELS[a["priority"]],
-                on_click=c.go("priority", target="task"),
-                func=c.f("priority"),
-                rid="priority_row",
-            )
-            c.ui.row(
-                "List",
-                a["list"],
-                on_click=c.go("list_choice", target="task"),
-                func=c.f("list"),
-                rid="list_row",
-            )
-            c.ui.switch_row(
-                "Completed",
-                a["done"],
-                lambda: a.__setitem__("done", not a["done"]),
-                func=c.f("done"),
-                rid="done_row",
-            )
-            c.ui.button("Save", save, func=c.f("save"))
+        _fields(c, task, a, save)
 
+
+def _fields(c: Ctx, task: Task | None, a: dict[str, Any], save: Callable[[], None]) -> None:
+    """The editor's fields and rows; the non-text values live in the editor's args ``a``."""
+    today = c.now().date()
+    due = date.fromisoformat(a["due"]) if a["due"] else None
+    y, m, d = (due or today).year, (due or today).month, (due or today).day
+    with c.ui.scroll("editor"):
+        c.ui.field(
+            "title", "Task title", value=task.title if task else "", func=c.f("title"), rid="task_title"
+        )
+        c.ui.field(
+            "description",
+            "Description",
+            value=task.description if task else "",
+            multiline=True,
+            lines=2,
+            func=c.f("description"),
+            rid="task_description",
+        )
+        c.ui.spacer(16)
+        c.ui.row(
+            "Due date",
+            D.fmt_due(due, today) if due else "No due date",
+            on_click=c.go("due_picker", y=y, m=m, d=d),
+            func=c.f("due"),
+            rid="due_row",
+        )
+        c.ui.row(
+            "Priority",
+            D.PRIORITY_LABELS[a["priority"]],
+            on_click=c.go("priority", target="task"),
+            func=c.f("priority"),
+            rid="priority_row",
+        )
+        c.ui.row(
+            "List",
+            a["list"],
+            on_click=c.go("list_choice", target="task"),
+            func=c.f("list"),
+            rid="list_row",
+        )
+        c.ui.switch_row(
+            "Completed",
+            a["done"],
+            lambda: a.__setitem__("done", not a["done"]),
+            func=c.f("done"),
+            rid="done_row",
+        )
+        c.ui.button("Save", save, func=c.f("save"))
+
+
+def due_picker(app: App) -> None:
     @app.screen(
         "due_picker",
         title="Due date",
@@ -147,7 +141,7 @@ def register_editor(app: App) -> None:
             ("cancel", "Cancel", "Keep the task's previous due date"),
         ],
     )
-    def due_picker(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         a = c.entry.args
         today = c.now().date()
         for key, value in (("y", today.year), ("m", today.month), ("d", today.day)):
@@ -202,70 +196,3 @@ def register_editor(app: App) -> None:
                 ("Cancel", c.back(), c.f("cancel")),
             ]
         )
-
-
-def _choice(
-    app: App,
-    screen: str,
-    title: str,
-    options: Callable[[Ctx], list[tuple[str, Any]]],
-    key: str,
-    default_attr: str,
-    what: str,
-) -> None:
-    """A single-choice dialog writing the editor's ``key`` arg, or ``default_attr`` of the state
-    when opened from settings (``target="default"``) or when ``key`` is empty."""
-
-    def editor(c: Ctx) -> Entry | None:
-        below = c.entry_below()
-        return None if c.arg("target") != "task" else below
-
-    def current(c: Ctx) -> Any:
-        below = editor(c)
-        return getattr(c.state, default_attr) if below is None else below.args.get(key)
-
-    def choose(c: Ctx, value: Any) -> None:
-        below = editor(c)
-        if below is None:
-            setattr(c.state, default_attr, value)
-        else:
-            below.args[key] = value
-
-    choice_dialog(app, screen, title=title, options=options, current=current, choose=choose, what=what)
-
-
-def register_dialogs(app: App) -> None:
-    _choice(
-        app,
-        "priority",
-        "Priority",
-        lambda c: [(D.PRIORITY_LABELS[p], p) for p in D.PRIORITIES],
-        "priority",
-        "default_priority",
-        "the task's priority",
-    )
-    _choice(
-        app,
-        "list_choice",
-        "List",
-        lambda c: [(n, n) for n in c.state.lists],
-        "list",
-        "default_list",
-        "the task list",
-    )
-    _choice(
-        app,
-        "sort",
-        "Sort",
-        lambda c: [(D.SORT_LABELS[k], k) for k in D.SORTS],
-        "",
-        "sort",
-        "how tasks are ordered: by due date, priority or title",
-    )
-    delete_record_dialog(
-        app,
-        "delete",
-        noun="task",
-        find=lambda c: D.find(c.state, c.arg("id")),
-        records=lambda c: c.state.tasks,
-    )

@@ -1,0 +1,98 @@
+"""Tasks' list management: the lists page, the list name dialog and the delete-list confirmation."""
+
+from __future__ import annotations
+
+import openmobile_core.sim.apps.tasks.state as D
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps.tasks.state import TasksState
+from openmobile_core.sim.patterns import confirm_dialog
+
+
+def lists(app: App) -> None:
+    @app.screen(
+        "lists",
+        title="Manage lists",
+        kind="list",
+        funcs=[
+            (
+                "list",
+                "Task list",
+                "A task list with its number of open tasks; rename or delete it",
+                "data",
+            ),
+            ("new", "New list", "Create a new task list"),
+        ],
+    )
+    def build(c: Ctx) -> None:
+        s: TasksState = c.state
+        c.ui.app_bar("Lists", back=c.back())
+        with c.ui.scroll("lists"):
+            for name in s.lists:
+                n = sum(t.list_name == name and not t.done for t in s.tasks)
+                count = f"{n} open task{'s' if n != 1 else ''}"
+                c.ui.row(
+                    name,
+                    f"Default list · {count}" if name == "Inbox" else count,
+                    on_click=None if name == "Inbox" else c.go("list_name", name=name),
+                    func=c.f("list"),
+                    icon="folder",
+                    rid="list_row",
+                )
+            c.ui.row("New list", on_click=c.go("list_name", name=None), func=c.f("new"), icon="plus")
+        c.ui.fab("New list", c.go("list_name", name=None), func=c.f("new"))
+
+
+def list_name(app: App) -> None:
+    @app.screen(
+        "list_name",
+        title="List name",
+        kind="dialog",
+        overlay=True,
+        funcs=[
+            ("name", "List name", "Type the task list's name"),
+            ("save", "Save", "Create the list, or save its new name"),
+            ("delete", "Delete list", "Delete this list and its tasks"),
+            ("cancel", "Cancel", "Close without changes"),
+        ],
+    )
+    def build(c: Ctx) -> None:
+        s: TasksState = c.state
+        old = c.arg("name")
+
+        def save() -> None:
+            name = c.form("name").strip()[:24]
+            clash = any(n.lower() == name.lower() and n != old for n in s.lists)
+            if not name or clash:
+                return
+            if old is None:
+                s.lists.append(name)
+            elif old in s.lists:
+                D.rename_list(s, old, name)
+            c.pop()
+
+        buttons = [("Cancel", c.back(), c.f("cancel")), ("Save", save, c.f("save"))]
+        if old is not None:
+            buttons.insert(0, ("Delete", lambda: c.replace("delete_list", name=old), c.f("delete")))
+        c.ui.dialog(
+            "New list" if old is None else "Edit list",
+            fields=[dict(key="name", label="List name", value=old or "", func=c.f("name"), on_submit=save)],
+            buttons=buttons,
+        )
+
+
+def _doomed(c: Ctx) -> str:
+    n = sum(t.list_name == c.arg("name") for t in c.state.tasks)
+    return f"The list and its {n} task{'s' if n != 1 else ''} will be deleted."
+
+
+def delete_list(app: App) -> None:
+    confirm_dialog(
+        app,
+        "delete_list",
+        title="Delete list",
+        confirm="Delete the list and all of its tasks",
+        cancel="Keep the list",
+        heading=lambda c: f'Delete "{c.arg("name")}"?',
+        message=_doomed,
+        on_confirm=lambda c: D.delete_list(c.state, c.arg("name")),
+    )

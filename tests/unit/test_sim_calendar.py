@@ -7,14 +7,13 @@ from datetime import date
 import pytest
 
 from openmobile_core.sim.apps.calendar import CalendarApp
-from openmobile_core.sim.apps.calendar_data import Event, occurs_on
+from openmobile_core.sim.apps.calendar.state import Event, occurs_on
 from openmobile_core.sim.apps.launcher import Launcher
 from openmobile_core.sim.phone import Phone
-from openmobile_core.ui.hierarchy import parse_hierarchy
+from tests.sim_driver import SimDriver
 
 PKG = "com.simplemobiletools.calendar.pro"
 APP = CalendarApp()
-CHECK = APP.checkers()
 
 
 def _phone(seed: int = 0, *, h24: bool = True) -> Phone:
@@ -24,40 +23,14 @@ def _phone(seed: int = 0, *, h24: bool = True) -> Phone:
     return phone
 
 
-def _els(phone: Phone):
-    return parse_hierarchy(phone.hierarchy())
+def _template(d: SimDriver) -> str:
+    return d.phone.frame().screen.template_id
 
 
-def _tap(phone: Phone, text: str, nth: int = 0) -> None:
-    hits = [e for e in _els(phone) if e.text == text or e.content_desc == text]
-    assert len(hits) > nth, f"no {text!r} on {phone.frame().state_id}"
-    phone.tap(*hits[nth].bounds.center)
-
-
-def _rid(phone: Phone, name: str):
-    return [e for e in _els(phone) if e.resource_id == f"{PKG}:id/{name}"]
-
-
-def _type(phone: Phone, field: str, text: str) -> None:
-    phone.tap(*_rid(phone, field)[0].bounds.center)
-    phone.clear_text()
-    phone.type_text(text)
-    phone.press_key("back")  # hide the keyboard
-
-
-def _check(phone: Phone, name: str, *args) -> bool:
-    return CHECK[name](phone.app_state(PKG), *args)
-
-
-def _template(phone: Phone) -> str:
-    return phone.frame().screen.template_id
-
-
-def _swipe_picker(phone: Phone, rid: str, steps: int) -> None:
+def _swipe_picker(d: SimDriver, rid: str, steps: int) -> None:
     for _ in range(abs(steps)):
-        b = _rid(phone, rid)[0].bounds
-        x, y = b.center
-        phone.swipe(x, y + 60, x, y - 60) if steps > 0 else phone.swipe(x, y - 60, x, y + 60)
+        x, y = d.get(rid=rid).bounds.center
+        d.phone.swipe(x, y + 60, x, y - 60) if steps > 0 else d.phone.swipe(x, y - 60, x, y + 60)
 
 
 def test_seeded_events_around_the_phone_date():
@@ -71,168 +44,169 @@ def test_seeded_events_around_the_phone_date():
 
 def test_month_grid_navigation_and_go_to_today():
     phone = _phone()
+    d = SimDriver(phone, PKG)
     assert phone.frame().state_id == "calendar.month#2026-10"
-    assert any(e.text == "October 2026" for e in _els(phone))
-    cells = _rid(phone, "day_cell")
+    assert any(e.text == "October 2026" for e in d.elements())
+    cells = d.find_all(rid="day_cell")
     assert len(cells) == 31 and [c.text for c in cells if c.selected] == ["15"]
-    _tap(phone, "Next month")
-    _tap(phone, "Next month")
+    d.tap("Next month")
+    d.tap("Next month")
     assert phone.frame().state_id == "calendar.month#2026-12"
-    assert any(e.text == "December 2026" for e in _els(phone))
-    _tap(phone, "Previous month")
+    assert any(e.text == "December 2026" for e in d.elements())
+    d.tap("Previous month")
     assert phone.frame().state_id == "calendar.month#2026-11"
-    _tap(phone, "More options")
-    assert _template(phone) == "calendar.menu"
-    _tap(phone, "Go to today")
+    d.tap("More options")
+    assert _template(d) == "calendar.menu"
+    d.tap("Go to today")
     assert phone.frame().state_id == "calendar.month#2026-10"
 
 
 def test_day_view_lists_events_and_steps_days():
     phone = _phone()
-    _tap(phone, "15")
-    assert _template(phone) == "calendar.day"
-    titles = [e.text for e in _rid(phone, "title") if e.text]
-    today = [e.title for e in phone.app_state(PKG).events if occurs_on(e, date(2026, 10, 15))]
+    d = SimDriver(phone, PKG)
+    d.tap("15")
+    assert _template(d) == "calendar.day"
+    titles = [e.text for e in d.find_all(rid="title") if e.text]
+    today = [e.title for e in d.state().events if occurs_on(e, date(2026, 10, 15))]
     assert sorted(titles[1:]) == sorted(today)  # [0] is the app bar title
-    _tap(phone, "Next day")
-    assert any(e.text == "Friday, October 16, 2026" for e in _els(phone))
+    d.tap("Next day")
+    assert any(e.text == "Friday, October 16, 2026" for e in d.elements())
 
 
 def test_create_event_with_pickers_and_dialogs():
     phone = _phone()
-    _tap(phone, "New event")
+    d = SimDriver(phone, PKG)
+    d.tap("New event")
     assert phone.frame().state_id == "calendar.edit"
-    _type(phone, "event_title", "Team lunch")
-    _type(phone, "event_location", "Green Leaf Bistro")
-    _tap(phone, "Date")
-    assert _template(phone) == "calendar.date_picker"
-    _swipe_picker(phone, "day_picker", 5)  # 15 -> 20
-    _tap(phone, "Nov")  # the month below the selected one
-    _tap(phone, "OK")
-    _tap(phone, "Start time")
+    d.type_into("event_title", "Team lunch", submit=True)
+    d.type_into("event_location", "Green Leaf Bistro", submit=True)
+    d.tap("Date")
+    assert _template(d) == "calendar.date_picker"
+    _swipe_picker(d, "day_picker", 5)  # 15 -> 20
+    d.tap("Nov")  # the month below the selected one
+    d.tap("OK")
+    d.tap("Start time")
     assert phone.frame().state_id == "calendar.time_picker#24h"
-    _swipe_picker(phone, "hour_picker", 2)  # 10 -> 12
-    _swipe_picker(phone, "minute_picker", 6)  # 00 -> 30
-    _tap(phone, "OK")
-    _tap(phone, "Duration")
-    _tap(phone, "1 h 30 min")
-    _tap(phone, "Repeat")
-    _tap(phone, "Weekly")
-    _tap(phone, "Reminder")
-    _tap(phone, "1 hour before")
-    assert not _check(phone, "event_exists", "Team lunch", "2026-11-20")
-    _tap(phone, "Save")
-    assert _template(phone) == "calendar.month"
-    assert _check(phone, "event_exists", "Team lunch", "2026-11-20")
-    assert _check(phone, "event_at", "Team lunch", "2026-11-20", 12, 30)
-    assert _check(phone, "event_duration_is", "Team lunch", 90)
-    assert _check(phone, "event_repeat_is", "Team lunch", "weekly")
-    assert _check(phone, "event_reminder_is", "Team lunch", 60)
-    assert _check(phone, "event_location_is", "Team lunch", "green leaf bistro")
-    assert _check(
-        phone,
+    _swipe_picker(d, "hour_picker", 2)  # 10 -> 12
+    _swipe_picker(d, "minute_picker", 6)  # 00 -> 30
+    d.tap("OK")
+    d.tap("Duration")
+    d.tap("1 h 30 min")
+    d.tap("Repeat")
+    d.tap("Weekly")
+    d.tap("Reminder")
+    d.tap("1 hour before")
+    assert not d.check("event_exists", "Team lunch", "2026-11-20")
+    d.tap("Save")
+    assert _template(d) == "calendar.month"
+    assert d.check("event_exists", "Team lunch", "2026-11-20")
+    assert d.check("event_at", "Team lunch", "2026-11-20", 12, 30)
+    assert d.check("event_duration_is", "Team lunch", 90)
+    assert d.check("event_repeat_is", "Team lunch", "weekly")
+    assert d.check("event_reminder_is", "Team lunch", 60)
+    assert d.check("event_location_is", "Team lunch", "green leaf bistro")
+    assert d.check(
         "events_on_date_count",
         "2026-11-27",
         1
-        + len(
-            [
-                e
-                for e in phone.app_state(PKG).events
-                if e.title != "Team lunch" and occurs_on(e, date(2026, 11, 27))
-            ]
-        ),
+        + len([e for e in d.state().events if e.title != "Team lunch" and occurs_on(e, date(2026, 11, 27))]),
     )
 
 
 def test_cancelled_picker_and_empty_title_change_nothing():
     phone = _phone()
-    n = len(phone.app_state(PKG).events)
-    _tap(phone, "New event")
-    _tap(phone, "Date")
-    _swipe_picker(phone, "day_picker", 3)
-    _tap(phone, "Cancel")
-    assert any(e.text == "Thursday, October 15, 2026" for e in _els(phone))
-    _tap(phone, "Save")  # no title: stays on the form
-    assert _template(phone) == "calendar.edit" and len(phone.app_state(PKG).events) == n
+    d = SimDriver(phone, PKG)
+    n = len(d.state().events)
+    d.tap("New event")
+    d.tap("Date")
+    _swipe_picker(d, "day_picker", 3)
+    d.tap("Cancel")
+    assert any(e.text == "Thursday, October 15, 2026" for e in d.elements())
+    d.tap("Save")  # no title: stays on the form
+    assert _template(d) == "calendar.edit" and len(d.state().events) == n
     phone.press_key("back")
-    assert len(phone.app_state(PKG).events) == n
+    assert len(d.state().events) == n
 
 
 def test_edit_event_updates_title_and_description():
     phone = _phone()
-    s = phone.app_state(PKG)
+    d = SimDriver(phone, PKG)
+    s = d.state()
     first = sorted((e for e in s.events if occurs_on(e, date(2026, 10, 15))), key=lambda e: e.start)[0]
     old = first.title
-    _tap(phone, "15")
-    _tap(phone, old)
-    assert _template(phone) == "calendar.event"
-    _tap(phone, "Edit")
-    assert _rid(phone, "event_title")[0].text == old  # prefilled
-    _type(phone, "event_title", "Renamed meeting")
-    _type(phone, "event_description", "Bring the slides")
-    _tap(phone, "Save")
-    assert _template(phone) == "calendar.event"
-    assert _rid(phone, "detail_title")[0].text == "Renamed meeting"
-    assert _check(phone, "event_absent", old)
-    assert _check(phone, "event_description_contains", "Renamed meeting", "slides")
-    assert _check(phone, "event_exists", "Renamed meeting", "2026-10-15")
+    d.tap("15")
+    d.tap(old)
+    assert _template(d) == "calendar.event"
+    d.tap("Edit")
+    assert d.find_all(rid="event_title")[0].text == old  # prefilled
+    d.type_into("event_title", "Renamed meeting", submit=True)
+    d.type_into("event_description", "Bring the slides", submit=True)
+    d.tap("Save")
+    assert _template(d) == "calendar.event"
+    assert d.find_all(rid="detail_title")[0].text == "Renamed meeting"
+    assert d.check("event_absent", old)
+    assert d.check("event_description_contains", "Renamed meeting", "slides")
+    assert d.check("event_exists", "Renamed meeting", "2026-10-15")
 
 
 def test_delete_event_with_confirmation():
     phone = _phone()
-    s = phone.app_state(PKG)
+    d = SimDriver(phone, PKG)
+    s = d.state()
     title = next(e.title for e in s.events if e.day == date(2026, 10, 15))
-    _tap(phone, "15")
-    _tap(phone, title)
-    _tap(phone, "Delete")
-    assert _template(phone) == "calendar.delete"
-    _tap(phone, "CANCEL")
-    assert not _check(phone, "event_absent", title)
-    _tap(phone, "Delete")
-    _tap(phone, "DELETE")
-    assert _check(phone, "event_absent", title)
-    assert _template(phone) == "calendar.day"
-    assert title not in [e.text for e in _els(phone)]
+    d.tap("15")
+    d.tap(title)
+    d.tap("Delete")
+    assert _template(d) == "calendar.delete"
+    d.tap("CANCEL")
+    assert not d.check("event_absent", title)
+    d.tap("Delete")
+    d.tap("DELETE")
+    assert d.check("event_absent", title)
+    assert _template(d) == "calendar.day"
+    assert title not in [e.text for e in d.elements()]
 
 
 def test_search_filters_and_list_scrolls():
     phone = _phone()
-    _tap(phone, "Search")
-    everything = [e.text for e in _rid(phone, "title")][1:]
-    results = _rid(phone, "results")[0]
+    d = SimDriver(phone, PKG)
+    d.tap("Search")
+    everything = [e.text for e in d.find_all(rid="title")][1:]
+    results = d.find_all(rid="results")[0]
     assert results.scrollable
     phone.swipe(540, 1900, 540, 700)
-    after = [e.text for e in _rid(phone, "title")][1:]
+    after = [e.text for e in d.find_all(rid="title")][1:]
     assert set(after) - set(everything)  # scrolling reveals more events
-    s = phone.app_state(PKG)
+    s = d.state()
     word = s.events[0].title.split()[0]
-    _type(phone, "search_field", word.lower())
-    hits = [e.text for e in _rid(phone, "title")][1:]
+    d.type_into("search_field", word.lower(), submit=True)
+    hits = [e.text for e in d.find_all(rid="title")][1:]
     assert hits and all(word.lower() in t.lower() for t in hits)
-    _type(phone, "search_field", "zzzz")
+    d.type_into("search_field", "zzzz", submit=True)
     assert phone.frame().state_id == "calendar.search#none"
-    _tap(phone, "Clear search")
+    d.tap("Clear search")
     assert phone.frame().state_id == "calendar.search"
 
 
 def test_settings_week_start_24h_and_default_reminder():
     phone = _phone(h24=False)
-    _tap(phone, "More options")
-    _tap(phone, "Settings")
-    assert _template(phone) == "calendar.settings"
-    _tap(phone, "Use 24-hour time format")
-    assert _check(phone, "use_24h_is", True)
-    _tap(phone, "Week starts on")
-    _tap(phone, "Monday")
-    assert _check(phone, "week_start_is", "Monday")
-    _tap(phone, "Default reminder")
-    _tap(phone, "1 day before")
-    assert _check(phone, "default_reminder_is", 1440)
+    d = SimDriver(phone, PKG)
+    d.tap("More options")
+    d.tap("Settings")
+    assert _template(d) == "calendar.settings"
+    d.tap("Use 24-hour time format")
+    assert d.check("use_24h_is", True)
+    d.tap("Week starts on")
+    d.tap("Monday")
+    assert d.check("week_start_is", "Monday")
+    d.tap("Default reminder")
+    d.tap("1 day before")
+    assert d.check("default_reminder_is", 1440)
     phone.press_key("back")
-    assert [e.text for e in _rid(phone, "weekday")][0] == "Mon"
-    _tap(phone, "New event")
-    assert any(e.text == "1 day before" for e in _els(phone))
-    assert any(e.text == "10:00" for e in _els(phone))
+    assert [e.text for e in d.find_all(rid="weekday")][0] == "Mon"
+    d.tap("New event")
+    assert any(e.text == "1 day before" for e in d.elements())
+    assert any(e.text == "10:00" for e in d.elements())
 
 
 @pytest.mark.parametrize(
@@ -254,10 +228,11 @@ def test_recurrence(repeat, day, expected):
 def test_same_actions_same_bytes():
     def run() -> tuple[bytes, str]:
         phone = _phone(seed=4)
-        _tap(phone, "New event")
-        _type(phone, "event_title", "Standup")
-        _tap(phone, "Save")
-        _tap(phone, "Next month")
+        d = SimDriver(phone, PKG)
+        d.tap("New event")
+        d.type_into("event_title", "Standup", submit=True)
+        d.tap("Save")
+        d.tap("Next month")
         return phone.screenshot(), phone.hierarchy()
 
     assert run() == run()

@@ -1,4 +1,4 @@
-"""The Calendar's event editor, its date and time pickers, and its choice and delete dialogs.
+"""The Calendar's event editor and its date and time pickers.
 
 The editor keeps its non-text values (date, start, duration, repeat, reminder) in its own stack
 entry's args; the pickers and choice dialogs stacked above it write into that entry, so nothing is
@@ -11,47 +11,15 @@ from collections.abc import Callable
 from datetime import date
 from typing import Any
 
+import openmobile_core.sim.apps.calendar.state as D
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
-from openmobile_core.sim.apps import calendar_data as D
-from openmobile_core.sim.apps.calendar_data import CalendarState, Event
-from openmobile_core.sim.patterns import (
-    captions,
-    choice_dialog,
-    date_wheels,
-    delete_record_dialog,
-    time_wheels,
-)
-
-S = CalendarState
+from openmobile_core.sim.apps.calendar.state import CalendarState, Event
+from openmobile_core.sim.apps.calendar.widgets import new_args
+from openmobile_core.sim.patterns import captions, date_wheels, time_wheels
 
 
-def edit_args(ev: Event) -> dict[str, Any]:
-    return dict(
-        id=ev.id,
-        date=ev.day.isoformat(),
-        start=ev.start,
-        duration=ev.duration,
-        repeat=ev.repeat,
-        reminder=ev.reminder,
-    )
-
-
-def new_args(c: Ctx, day: date) -> dict[str, Any]:
-    now = c.now()
-    start = min(23 * 60, (now.hour + 1) * 60)
-    return dict(
-        id=None,
-        date=day.isoformat(),
-        start=start,
-        duration=60,
-        repeat="none",
-        reminder=c.state.default_reminder,
-    )
-
-
-# editor and its pickers ------------------------------------------------------------------------
-def register_editor(app: App) -> None:
+def edit(app: App) -> None:
     @app.screen(
         "edit",
         title="Event editor",
@@ -69,8 +37,8 @@ def register_editor(app: App) -> None:
             ("save", "Save", "Save the event with the entered details"),
         ],
     )
-    def edit(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: CalendarState = c.state
         a = c.entry.args
         for key, value in new_args(c, c.now().date()).items():
             a.setdefault(key, value)
@@ -99,49 +67,57 @@ def register_editor(app: App) -> None:
             back=c.back(),
             actions=(("check", "Save", save, c.f("save")),),
         )
-        d = date.fromisoformat(a["date"])
-        with c.ui.scroll("editor"):
-            c.ui.field("title", "Title", value=ev.title if ev else "", func=c.f("title"), rid="event_title")
-            c.ui.field(
-                "location",
-                "Location",
-                value=ev.location if ev else "",
-                func=c.f("location"),
-                rid="event_location",
-            )
-            c.ui.field(
-                "description",
-                "Description",
-                value=ev.description if ev else "",
-                multiline=True,
-                lines=2,
-                func=c.f("description"),
-                rid="event_description",
-            )
-            c.ui.spacer(16)
-            rows = (
-                ("Date", D.fmt_long(d), "date_picker", dict(y=d.year, m=d.month, d=d.day), "date"),
-                (
-                    "Start time",
-                    D.fmt_time(a["start"], s.use_24h),
-                    "time_picker",
-                    dict(h=a["start"] // 60, mi=a["start"] % 60 // 5 * 5),
-                    "time",
-                ),
-                ("Duration", D.fmt_duration(a["duration"]), "duration", {}, "duration"),
-                ("Repeat", D.REPEAT_LABELS[a["repeat"]], "repeat", {}, "repeat"),
-                (
-                    "Reminder",
-                    D.REMINDER_LABELS[a["reminder"]],
-                    "reminder",
-                    dict(target="event"),
-                    "reminder",
-                ),
-            )
-            for label, value, screen, args, func in rows:
-                c.ui.row(label, value, on_click=c.go(screen, **args), func=c.f(func), rid=f"{func}_row")
-            c.ui.button("Save", save, func=c.f("save"))
+        _fields(c, ev, a, save)
 
+
+def _fields(c: Ctx, ev: Event | None, a: dict[str, Any], save: Callable[[], None]) -> None:
+    """The editor's fields and rows; the non-text values live in the editor's args ``a``."""
+    s: CalendarState = c.state
+    d = date.fromisoformat(a["date"])
+    with c.ui.scroll("editor"):
+        c.ui.field("title", "Title", value=ev.title if ev else "", func=c.f("title"), rid="event_title")
+        c.ui.field(
+            "location",
+            "Location",
+            value=ev.location if ev else "",
+            func=c.f("location"),
+            rid="event_location",
+        )
+        c.ui.field(
+            "description",
+            "Description",
+            value=ev.description if ev else "",
+            multiline=True,
+            lines=2,
+            func=c.f("description"),
+            rid="event_description",
+        )
+        c.ui.spacer(16)
+        rows = (
+            ("Date", D.fmt_long(d), "date_picker", dict(y=d.year, m=d.month, d=d.day), "date"),
+            (
+                "Start time",
+                D.fmt_time(a["start"], s.use_24h),
+                "time_picker",
+                dict(h=a["start"] // 60, mi=a["start"] % 60 // 5 * 5),
+                "time",
+            ),
+            ("Duration", D.fmt_duration(a["duration"]), "duration", {}, "duration"),
+            ("Repeat", D.REPEAT_LABELS[a["repeat"]], "repeat", {}, "repeat"),
+            (
+                "Reminder",
+                D.REMINDER_LABELS[a["reminder"]],
+                "reminder",
+                dict(target="event"),
+                "reminder",
+            ),
+        )
+        for label, value, screen, args, func in rows:
+            c.ui.row(label, value, on_click=c.go(screen, **args), func=c.f(func), rid=f"{func}_row")
+        c.ui.button("Save", save, func=c.f("save"))
+
+
+def date_picker(app: App) -> None:
     @app.screen(
         "date_picker",
         title="Select date",
@@ -154,7 +130,7 @@ def register_editor(app: App) -> None:
             ("cancel", "Cancel", "Keep the event's previous date"),
         ],
     )
-    def date_picker(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         a = c.entry.args
         today = c.now().date()
         for key, value in (("y", today.year), ("m", today.month), ("d", today.day)):
@@ -181,6 +157,8 @@ def register_editor(app: App) -> None:
         c.ui.spacer(40)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Cancel", c.back(), c.f("cancel"))])
 
+
+def time_picker(app: App) -> None:
     @app.screen(
         "time_picker",
         title="Select time",
@@ -194,8 +172,8 @@ def register_editor(app: App) -> None:
         ],
         state_key=lambda c: "24h" if c.state.use_24h else "12h",
     )
-    def time_picker(c: Ctx) -> None:
-        s: S = c.state
+    def build(c: Ctx) -> None:
+        s: CalendarState = c.state
         a = c.entry.args
         a.setdefault("h", 10)
         a.setdefault("mi", 0)
@@ -220,74 +198,3 @@ def register_editor(app: App) -> None:
         )
         c.ui.spacer(40)
         c.ui.buttons([("OK", ok, c.f("ok")), ("Cancel", c.back(), c.f("cancel"))])
-
-
-# dialogs ---------------------------------------------------------------------------------------
-def _arg_of(key: str) -> Callable[[Ctx], Any]:
-    """Read the editor's ``key`` arg (the editor is the entry under a choice dialog)."""
-
-    def get(c: Ctx) -> Any:
-        below = c.entry_below()
-        return below.args.get(key) if below is not None else None
-
-    return get
-
-
-def _put_arg(key: str) -> Callable[[Ctx, Any], None]:
-    return lambda c, value: c.set_below(key, value)
-
-
-def _reminder_get(c: Ctx) -> Any:
-    return c.state.default_reminder if c.arg("target") == "default" else _arg_of("reminder")(c)
-
-
-def _reminder_put(c: Ctx, value: Any) -> None:
-    if c.arg("target") == "default":
-        c.state.default_reminder = value
-    else:
-        _put_arg("reminder")(c, value)
-
-
-def register_dialogs(app: App) -> None:
-    choice_dialog(
-        app,
-        "repeat",
-        title="Repeat",
-        options=[(D.REPEAT_LABELS[r], r) for r in D.REPEATS],
-        current=_arg_of("repeat"),
-        choose=_put_arg("repeat"),
-        what="whether and how often the event repeats",
-    )
-    choice_dialog(
-        app,
-        "reminder",
-        title="Reminder",
-        options=[(D.REMINDER_LABELS[r], r) for r in D.REMINDERS],
-        current=_reminder_get,
-        choose=_reminder_put,
-        what="when to be reminded before the event",
-    )
-    choice_dialog(
-        app,
-        "duration",
-        title="Duration",
-        options=[(D.fmt_duration(v), v) for v in D.DURATIONS],
-        current=_arg_of("duration"),
-        choose=_put_arg("duration"),
-        what="how long the event lasts",
-    )
-    choice_dialog(
-        app,
-        "week_start",
-        title="Week starts on",
-        options=D.WEEK_STARTS,
-        attr="week_start",
-        what="the first day of the week",
-    )
-    delete_record_dialog(
-        app,
-        "delete",
-        noun="event",
-        find=lambda c: D.find(c.state, c.arg("id")),
-        records=lambda c: c.state.events,
-    )

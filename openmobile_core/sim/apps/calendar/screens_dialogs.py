@@ -1,0 +1,93 @@
+"""The Calendar's choice dialogs (repeat, reminder, duration, week start), which write into the
+editor below or into the settings, and the delete-event confirmation."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import openmobile_core.sim.apps.calendar.state as D
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.patterns import choice_dialog, delete_record_dialog
+
+
+def _arg_of(key: str) -> Callable[[Ctx], Any]:
+    """Read the editor's ``key`` arg (the editor is the entry under a choice dialog)."""
+
+    def get(c: Ctx) -> Any:
+        below = c.entry_below()
+        return below.args.get(key) if below is not None else None
+
+    return get
+
+
+def _put_arg(key: str) -> Callable[[Ctx, Any], None]:
+    return lambda c, value: c.set_below(key, value)
+
+
+def _reminder_get(c: Ctx) -> Any:
+    return c.state.default_reminder if c.arg("target") == "default" else _arg_of("reminder")(c)
+
+
+def _reminder_put(c: Ctx, value: Any) -> None:
+    if c.arg("target") == "default":
+        c.state.default_reminder = value
+    else:
+        _put_arg("reminder")(c, value)
+
+
+def repeat(app: App) -> None:
+    choice_dialog(
+        app,
+        "repeat",
+        title="Repeat",
+        options=[(D.REPEAT_LABELS[r], r) for r in D.REPEATS],
+        current=_arg_of("repeat"),
+        choose=_put_arg("repeat"),
+        what="whether and how often the event repeats",
+    )
+
+
+def reminder(app: App) -> None:
+    choice_dialog(
+        app,
+        "reminder",
+        title="Reminder",
+        options=[(D.REMINDER_LABELS[r], r) for r in D.REMINDERS],
+        current=_reminder_get,
+        choose=_reminder_put,
+        what="when to be reminded before the event",
+    )
+
+
+def duration(app: App) -> None:
+    choice_dialog(
+        app,
+        "duration",
+        title="Duration",
+        options=[(D.fmt_duration(v), v) for v in D.DURATIONS],
+        current=_arg_of("duration"),
+        choose=_put_arg("duration"),
+        what="how long the event lasts",
+    )
+
+
+def week_start(app: App) -> None:
+    choice_dialog(
+        app,
+        "week_start",
+        title="Week starts on",
+        options=D.WEEK_STARTS,
+        attr="week_start",
+        what="the first day of the week",
+    )
+
+
+def delete(app: App) -> None:
+    delete_record_dialog(
+        app,
+        "delete",
+        noun="event",
+        find=lambda c: D.find(c.state, c.arg("id")),
+        records=lambda c: c.state.events,
+    )

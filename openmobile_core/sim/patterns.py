@@ -372,3 +372,12 @@ def time_wheels(
             func=c.f(name),
             advance=name == wheels[-1][0],
         )
+
+
+# -- patterns added for calendar/tasks/markor/expense/sms --
+def date_args_from_today(c: Ctx) -> None:
+    """Start a date-wheels screen at today: its ``y``, ``m`` and ``d`` args (which the wheels turn)
+    get today's year, month and day where they are not set yet."""
+    today = c.now().date()
+    for key, value in (("y", today.year), ("m", today.month), ("d", today.day)):
+        c.entry.args.setdefault(key, value)

@@ -7,6 +7,7 @@ import random
 
 import pytest
 
+from openmobile_core.sim.apps.sms.state import SmsContact, SmsMessage
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import START_TIME, Phone
 from openmobile_core.sim.walk import random_walk
@@ -53,6 +54,12 @@ def test_seeded_threads_are_realistic_and_depend_on_the_seed():
         assert any(t.unread for t in s.threads) or seed  # unread threads are common, not guaranteed
     a, b = Phone(seed=1).app_state(PKG), Phone(seed=2).app_state(PKG)
     assert [t.name for t in a.threads] != [t.name for t in b.threads]
+
+
+def test_state_records_carry_the_sms_names():
+    s = Phone(seed=0).app_state(PKG)
+    assert all(isinstance(m, SmsMessage) for t in s.threads for m in t.messages)
+    assert s.contacts and all(isinstance(c, SmsContact) for c in s.contacts)
 
 
 def test_conversation_list_newest_first_unread_bold_and_scrolls(phone, d):

@@ -25,6 +25,8 @@ def _day(c: Ctx) -> date:
 
 
 def month(app: App) -> None:
+    """The month grid; a dot marks days with events."""
+
     @app.screen(
         "month",
         title="Month view",
@@ -97,6 +99,8 @@ def month(app: App) -> None:
 
 
 def day(app: App) -> None:
+    """One day's events, with steps to the previous and next day."""
+
     @app.screen(
         "day",
         title="Day view",
@@ -137,6 +141,8 @@ def day(app: App) -> None:
 
 
 def event(app: App) -> None:
+    """One event's date, time, repeat rule, reminder, place and description."""
+
     @app.screen(
         "event",
         title="Event details",
@@ -184,6 +190,7 @@ def event(app: App) -> None:
 
 
 def search(app: App) -> None:
+    """Search events by title."""
     search_screen(
         app,
         "search",
@@ -205,6 +212,7 @@ def search(app: App) -> None:
 
 
 def menu(app: App) -> None:
+    """The month grid's overflow menu: go to today, new event, settings."""
     menu_screen(
         app,
         "menu",
@@ -222,6 +230,8 @@ def menu(app: App) -> None:
 
 
 def settings(app: App) -> None:
+    """The settings page: week start, 24-hour format, default reminder."""
+
     @app.screen(
         "settings",
         title="Settings",

@@ -37,6 +37,7 @@ def _reminder_put(c: Ctx, value: Any) -> None:
 
 
 def repeat(app: App) -> None:
+    """The editor's repeat-rule choice."""
     choice_dialog(
         app,
         "repeat",
@@ -49,6 +50,7 @@ def repeat(app: App) -> None:
 
 
 def reminder(app: App) -> None:
+    """The reminder choice, for the event being edited or as the default."""
     choice_dialog(
         app,
         "reminder",
@@ -61,6 +63,7 @@ def reminder(app: App) -> None:
 
 
 def duration(app: App) -> None:
+    """The editor's duration choice."""
     choice_dialog(
         app,
         "duration",
@@ -73,6 +76,7 @@ def duration(app: App) -> None:
 
 
 def week_start(app: App) -> None:
+    """The week-start choice."""
     choice_dialog(
         app,
         "week_start",
@@ -84,6 +88,7 @@ def week_start(app: App) -> None:
 
 
 def delete(app: App) -> None:
+    """The confirmation before deleting an event."""
     delete_record_dialog(
         app,
         "delete",

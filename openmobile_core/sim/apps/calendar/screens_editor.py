@@ -16,10 +16,12 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.calendar.state import CalendarState, Event
 from openmobile_core.sim.apps.calendar.widgets import new_args
-from openmobile_core.sim.patterns import captions, date_wheels, time_wheels
+from openmobile_core.sim.patterns import captions, date_args_from_today, date_wheels, time_wheels
 
 
 def edit(app: App) -> None:
+    """The event editor; nothing is saved until Save."""
+
     @app.screen(
         "edit",
         title="Event editor",
@@ -71,7 +73,7 @@ def edit(app: App) -> None:
 
 
 def _fields(c: Ctx, ev: Event | None, a: dict[str, Any], save: Callable[[], None]) -> None:
-    """The editor's fields and rows; the non-text values live in the editor's args ``a``."""
+    """The event editor's fields and its date, time, duration, repeat and reminder rows (from ``a``)."""
     s: CalendarState = c.state
     d = date.fromisoformat(a["date"])
     with c.ui.scroll("editor"):
@@ -118,6 +120,8 @@ def _fields(c: Ctx, ev: Event | None, a: dict[str, Any], save: Callable[[], None
 
 
 def date_picker(app: App) -> None:
+    """The event date's wheels."""
+
     @app.screen(
         "date_picker",
         title="Select date",
@@ -132,9 +136,7 @@ def date_picker(app: App) -> None:
     )
     def build(c: Ctx) -> None:
         a = c.entry.args
-        today = c.now().date()
-        for key, value in (("y", today.year), ("m", today.month), ("d", today.day)):
-            a.setdefault(key, value)
+        date_args_from_today(c)
         y, m = a["y"], a["m"]
         dim = D.days_in_month(y, m)
         dd = min(a["d"], dim)
@@ -159,6 +161,8 @@ def date_picker(app: App) -> None:
 
 
 def time_picker(app: App) -> None:
+    """The start time's wheels (with AM/PM in 12-hour format)."""
+
     @app.screen(
         "time_picker",
         title="Select time",

@@ -29,6 +29,8 @@ from openmobile_core.sim.views import View
 
 
 def home(app: App) -> None:
+    """The dashboard: this week's and month's totals and the latest expenses."""
+
     @app.screen(
         "home",
         title="Expense",
@@ -102,6 +104,8 @@ def home(app: App) -> None:
 
 
 def list_(app: App) -> None:
+    """Every expense by month, filtered by the category chips."""
+
     @app.screen(
         "list",
         title="Expenses",
@@ -162,6 +166,8 @@ def list_(app: App) -> None:
 
 
 def detail(app: App) -> None:
+    """One expense's amount, name, category, date and note, with Edit and Delete."""
+
     @app.screen(
         "detail",
         title="Expense details",
@@ -199,6 +205,8 @@ def detail(app: App) -> None:
 
 
 def stats(app: App) -> None:
+    """Spending per category as bars, for this week, this month or all time."""
+
     @app.screen(
         "stats",
         title="Statistics",
@@ -251,6 +259,7 @@ def _found(c: Ctx) -> list[Expense]:
 
 
 def search(app: App) -> None:
+    """Search expenses by name."""
     search_screen(
         app,
         "search",
@@ -272,6 +281,7 @@ def search(app: App) -> None:
 
 
 def menu(app: App) -> None:
+    """The dashboard's overflow menu: all expenses, statistics, settings."""
     menu_screen(
         app,
         "menu",

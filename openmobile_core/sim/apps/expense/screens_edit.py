@@ -22,6 +22,8 @@ from openmobile_core.sim.patterns import choice_dialog, confirm_dialog
 
 
 def form(app: App) -> None:
+    """The add/edit form; the category and date come back from their dialogs."""
+
     @app.screen(
         "form",
         title="Add expense",
@@ -92,6 +94,7 @@ def form(app: App) -> None:
 
 
 def category(app: App) -> None:
+    """The form's category choice."""
     choice_dialog(
         app,
         "category",
@@ -105,6 +108,8 @@ def category(app: App) -> None:
 
 
 def date_(app: App) -> None:
+    """The form's month, day and year wheels."""
+
     @app.screen(
         "date",
         title="Select date",
@@ -176,6 +181,7 @@ def date_(app: App) -> None:
 
 
 def delete(app: App) -> None:
+    """The confirmation before deleting an expense."""
     confirm_dialog(
         app,
         "delete",

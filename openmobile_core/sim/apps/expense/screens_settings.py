@@ -8,6 +8,8 @@ from openmobile_core.sim.patterns import choice_dialog, switch
 
 
 def settings(app: App) -> None:
+    """The settings page: currency, first day of week, daily reminder."""
+
     @app.screen(
         "settings",
         title="Settings",
@@ -30,6 +32,7 @@ def settings(app: App) -> None:
 
 
 def currency(app: App) -> None:
+    """The currency choice."""
     choice_dialog(
         app,
         "currency",
@@ -41,6 +44,7 @@ def currency(app: App) -> None:
 
 
 def first_day(app: App) -> None:
+    """The first-day-of-week choice."""
     choice_dialog(
         app,
         "first_day",

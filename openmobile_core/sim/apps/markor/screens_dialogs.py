@@ -19,6 +19,8 @@ from openmobile_core.sim.patterns import confirm_dialog, text_dialog
 
 
 def new_file(app: App) -> None:
+    """The new-file dialog: file type and name; OK opens the editor."""
+
     @app.screen(
         "new_file",
         title="Create new file",
@@ -74,6 +76,7 @@ def _create_folder(c: Ctx, text: str) -> bool:
 
 
 def new_folder(app: App) -> None:
+    """The new-folder dialog."""
     text_dialog(
         app,
         "new_folder",
@@ -88,6 +91,8 @@ def new_folder(app: App) -> None:
 
 
 def file_menu(app: App) -> None:
+    """The long-press menu of a file (rename, delete, move, share) or a folder."""
+
     @app.screen(
         "file_menu",
         title="File options",
@@ -140,6 +145,7 @@ def _rename(c: Ctx, text: str) -> bool:
 
 
 def rename(app: App) -> None:
+    """The rename dialog for a file or a folder, prefilled with its name."""
     text_dialog(
         app,
         "rename",
@@ -178,6 +184,7 @@ def _delete(c: Ctx) -> None:
 
 
 def delete(app: App) -> None:
+    """The confirmation before deleting a file, or a folder with its files."""
     confirm_dialog(
         app,
         "delete",
@@ -193,6 +200,8 @@ def delete(app: App) -> None:
 
 
 def move(app: App) -> None:
+    """The destination folders a file can move to."""
+
     @app.screen(
         "move",
         title="Move to folder",
@@ -231,6 +240,8 @@ def move(app: App) -> None:
 
 
 def share(app: App) -> None:
+    """The share dialog: copy the text, or share it or the file."""
+
     @app.screen(
         "share",
         title="Share",

@@ -9,6 +9,8 @@ from openmobile_core.sim.views import View
 
 
 def editor(app: App) -> None:
+    """The editor: one multiline field, with line numbers when they are on."""
+
     @app.screen(
         "editor",
         title="Edit file",
@@ -78,6 +80,8 @@ def editor(app: App) -> None:
 
 
 def viewer(app: App) -> None:
+    """The file rendered as formatted markdown."""
+
     @app.screen(
         "viewer",
         title="View file",

@@ -17,6 +17,8 @@ from openmobile_core.sim.patterns import menu_screen, opens, search_screen
 
 
 def main(app: App) -> None:
+    """A folder's contents: subfolders first, then files."""
+
     @app.screen(
         "main",
         title="Files",
@@ -94,6 +96,7 @@ def _here(c: Ctx) -> dict[str, str]:
 
 
 def menu(app: App) -> None:
+    """The file browser's overflow menu: new file or folder, sort, settings."""
     menu_screen(
         app,
         "menu",
@@ -127,6 +130,7 @@ def _result(c: Ctx, f: MdFile) -> None:
 
 
 def search(app: App) -> None:
+    """Search files by name in every folder."""
     search_screen(
         app,
         "search",

@@ -8,6 +8,8 @@ from openmobile_core.sim.patterns import choice_dialog, switch
 
 
 def settings(app: App) -> None:
+    """The settings page: editor switches, default extension, sort order."""
+
     @app.screen(
         "settings",
         title="Settings",
@@ -43,6 +45,7 @@ def settings(app: App) -> None:
 
 
 def sort(app: App) -> None:
+    """The sort-order choice."""
     choice_dialog(
         app,
         "sort",
@@ -54,6 +57,7 @@ def sort(app: App) -> None:
 
 
 def default_ext(app: App) -> None:
+    """The default-extension choice."""
     choice_dialog(
         app,
         "default_ext",

@@ -19,6 +19,8 @@ from openmobile_core.sim.apps.sms.widgets import compose, opener, search_key, wh
 
 
 def new_conversation(app: App) -> None:
+    """The new-conversation form: pick a recipient from the suggestions or type a number, then write."""
+
     @app.screen(
         "new_conversation",
         title="New conversation",
@@ -108,6 +110,8 @@ def _recipients(c: Ctx, s: SmsState, q: str) -> None:
 
 
 def search(app: App) -> None:
+    """Search over messages and contact names, conversations first."""
+
     @app.screen(
         "search",
         title="Search",

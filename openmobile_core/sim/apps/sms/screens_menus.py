@@ -17,6 +17,7 @@ def _read_all(c: Ctx) -> None:
 
 
 def main_more(app: App) -> None:
+    """The conversation list's overflow menu: archive, mark all as read, settings."""
     menu_screen(
         app,
         "main_more",
@@ -34,6 +35,8 @@ def main_more(app: App) -> None:
 
 
 def thread_more(app: App) -> None:
+    """A conversation's overflow menu: details, unread, archive, block, delete."""
+
     @app.screen(
         "thread_more",
         title="Conversation options",
@@ -77,6 +80,8 @@ def thread_more(app: App) -> None:
 
 
 def thread_menu(app: App) -> None:
+    """The long-press menu of a conversation in a list."""
+
     @app.screen(
         "thread_menu",
         title="Conversation actions",
@@ -122,6 +127,8 @@ def thread_menu(app: App) -> None:
 
 
 def message_menu(app: App) -> None:
+    """The long-press menu of a message: copy, forward, delete, with its time."""
+
     @app.screen(
         "message_menu",
         title="Message actions",
@@ -159,6 +166,7 @@ def message_menu(app: App) -> None:
 
 
 def delete_dialog(app: App) -> None:
+    """The confirmation before deleting a message, a conversation or the whole archive."""
     confirm_dialog(
         app,
         "delete_dialog",

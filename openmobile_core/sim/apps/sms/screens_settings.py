@@ -17,6 +17,8 @@ from openmobile_core.sim.patterns import choice_dialog, switch
 
 
 def settings(app: App) -> None:
+    """The settings page: appearance, messaging switches, blocked numbers."""
+
     @app.screen(
         "settings",
         title="Settings",
@@ -62,6 +64,7 @@ def settings(app: App) -> None:
 
 
 def font_size(app: App) -> None:
+    """The message text size choice."""
     choice_dialog(
         app,
         "font_size",
@@ -73,10 +76,13 @@ def font_size(app: App) -> None:
 
 
 def theme(app: App) -> None:
+    """The colour theme choice."""
     choice_dialog(app, "theme", title="Theme", options=THEMES, attr="theme", what="the app's colour theme")
 
 
 def blocked(app: App) -> None:
+    """The blocked numbers: block a typed number, tap one to unblock it."""
+
     @app.screen(
         "blocked",
         title="Blocked numbers",

@@ -31,6 +31,8 @@ from openmobile_core.sim.apps.sms.widgets import (
 
 
 def main(app: App) -> None:
+    """The conversation list, newest first, unread ones in bold."""
+
     @app.screen(
         "main",
         title="Conversations",
@@ -71,6 +73,8 @@ def main(app: App) -> None:
 
 
 def thread(app: App) -> None:
+    """One conversation: its bubbles and the compose bar (or Unblock when blocked)."""
+
     @app.screen(
         "thread",
         title="Conversation",
@@ -125,6 +129,8 @@ def thread(app: App) -> None:
 
 
 def details(app: App) -> None:
+    """A conversation's contact, message counts and status, with Delete and Block."""
+
     @app.screen(
         "details",
         title="Conversation details",
@@ -163,6 +169,8 @@ def details(app: App) -> None:
 
 
 def archived(app: App) -> None:
+    """The archived conversations, with Delete all."""
+
     @app.screen(
         "archived",
         title="Archived conversations",

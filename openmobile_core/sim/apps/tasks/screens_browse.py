@@ -25,6 +25,8 @@ def _search_hits(c: Ctx) -> list[Task]:
 
 
 def main(app: App) -> None:
+    """The task list of the current filter or list, with chips and checkboxes."""
+
     @app.screen(
         "main",
         title="Task list",
@@ -68,6 +70,8 @@ def main(app: App) -> None:
 
 
 def filters(app: App) -> None:
+    """The drawer: filters and task lists with their counts."""
+
     @app.screen(
         "filters",
         title="Filters and lists",
@@ -123,6 +127,7 @@ def filters(app: App) -> None:
 
 
 def search(app: App) -> None:
+    """Search tasks by title or description."""
     search_screen(
         app,
         "search",
@@ -150,6 +155,7 @@ def _clear(c: Ctx) -> None:
 
 
 def menu(app: App) -> None:
+    """The task list's overflow menu: sort, clear completed, lists, settings."""
     menu_screen(
         app,
         "menu",
@@ -168,6 +174,8 @@ def menu(app: App) -> None:
 
 
 def settings(app: App) -> None:
+    """The settings page: completed tasks, delete confirmation, new-task defaults."""
+
     @app.screen(
         "settings",
         title="Settings",

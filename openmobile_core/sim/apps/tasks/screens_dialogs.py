@@ -43,6 +43,7 @@ def _choice(
 
 
 def priority(app: App) -> None:
+    """The priority choice, for the task being edited or as the default."""
     _choice(
         app,
         "priority",
@@ -55,6 +56,7 @@ def priority(app: App) -> None:
 
 
 def list_choice(app: App) -> None:
+    """The task-list choice, for the task being edited or as the default."""
     _choice(
         app,
         "list_choice",
@@ -67,6 +69,7 @@ def list_choice(app: App) -> None:
 
 
 def sort(app: App) -> None:
+    """The sort-order choice."""
     _choice(
         app,
         "sort",
@@ -79,6 +82,7 @@ def sort(app: App) -> None:
 
 
 def delete(app: App) -> None:
+    """The confirmation before deleting a task."""
     delete_record_dialog(
         app,
         "delete",

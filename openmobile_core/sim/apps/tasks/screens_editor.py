@@ -16,13 +16,15 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.tasks.state import Task, TasksState
 from openmobile_core.sim.apps.tasks.widgets import new_args
-from openmobile_core.sim.patterns import date_wheels
+from openmobile_core.sim.patterns import date_args_from_today, date_wheels
 
 FULL_MONTHS = T.MONTH_NAMES
 FULL_WEEKDAYS = T.WEEKDAY_NAMES
 
 
 def edit(app: App) -> None:
+    """The task editor; nothing is saved until Save."""
+
     @app.screen(
         "edit",
         title="Task editor",
@@ -77,7 +79,7 @@ def edit(app: App) -> None:
 
 
 def _fields(c: Ctx, task: Task | None, a: dict[str, Any], save: Callable[[], None]) -> None:
-    """The editor's fields and rows; the non-text values live in the editor's args ``a``."""
+    """The task editor's fields and its due date, priority, list and completed rows (from ``a``)."""
     today = c.now().date()
     due = date.fromisoformat(a["due"]) if a["due"] else None
     y, m, d = (due or today).year, (due or today).month, (due or today).day
@@ -127,6 +129,8 @@ def _fields(c: Ctx, task: Task | None, a: dict[str, Any], save: Callable[[], Non
 
 
 def due_picker(app: App) -> None:
+    """The due-date picker: quick dates and date wheels."""
+
     @app.screen(
         "due_picker",
         title="Due date",
@@ -144,8 +148,7 @@ def due_picker(app: App) -> None:
     def build(c: Ctx) -> None:
         a = c.entry.args
         today = c.now().date()
-        for key, value in (("y", today.year), ("m", today.month), ("d", today.day)):
-            a.setdefault(key, value)
+        date_args_from_today(c)
         y, m = a["y"], a["m"]
         dim = (date(y + (m == 12), m % 12 + 1, 1) - date(y, m, 1)).days
         dd = min(a["d"], dim)

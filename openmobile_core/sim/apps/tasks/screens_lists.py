@@ -9,6 +9,8 @@ from openmobile_core.sim.patterns import confirm_dialog
 
 
 def lists(app: App) -> None:
+    """The task lists with their open-task counts."""
+
     @app.screen(
         "lists",
         title="Manage lists",
@@ -43,6 +45,8 @@ def lists(app: App) -> None:
 
 
 def list_name(app: App) -> None:
+    """The dialog naming a new list or renaming (or deleting) one."""
+
     @app.screen(
         "list_name",
         title="List name",
@@ -86,6 +90,7 @@ def _doomed(c: Ctx) -> str:
 
 
 def delete_list(app: App) -> None:
+    """The confirmation before deleting a list with its tasks."""
     confirm_dialog(
         app,
         "delete_list",

@@ -28,8 +28,9 @@ class Move:
 
 
 @dataclass
-class AppMemory:
-    """What a policy may know about the app so far (shared by the sessions of one shard)."""
+class ExplorationLedger:
+    """What a policy may know about the app so far (shared by the sessions of one shard): the
+    blacklist and how often each element or pseudo-move has been tried."""
 
     blacklist: set[str] = field(default_factory=set)
     tried: Counter[str] = field(default_factory=Counter)
@@ -38,7 +39,7 @@ class AppMemory:
 class Policy(Protocol):
     name: str
 
-    def choose(self, obs: Observation, memory: AppMemory, rng: random.Random) -> Move: ...
+    def choose(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random) -> Move: ...
 
 
 def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) -> Move:
@@ -49,8 +50,8 @@ def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) ->
     return Move("click", element)
 
 
-def _candidates(obs: Observation, memory: AppMemory) -> list[UIElement]:
-    return [e for e in obs.interactable if e.signature() not in memory.blacklist]
+def _candidates(obs: Observation, ledger: ExplorationLedger) -> list[UIElement]:
+    return [e for e in obs.interactable if e.signature() not in ledger.blacklist]
 
 
 class RandomWalk:
@@ -62,8 +63,8 @@ class RandomWalk:
     def __init__(self, cfg: ExploreConfig) -> None:
         self.cfg = cfg
 
-    def choose(self, obs: Observation, memory: AppMemory, rng: random.Random) -> Move:
-        elements = _candidates(obs, memory)
+    def choose(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random) -> Move:
+        elements = _candidates(obs, ledger)
         kinds: list[str] = ["scroll_up", "scroll_down", "back"]
         weights = [self.cfg.scroll_weight, self.cfg.scroll_weight, self.cfg.back_weight]
         if elements:
@@ -89,21 +90,21 @@ class Frontier:
     def __init__(self, cfg: ExploreConfig) -> None:
         self.cfg = cfg
 
-    def choose(self, obs: Observation, memory: AppMemory, rng: random.Random) -> Move:
+    def choose(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random) -> Move:
         screen = _screen_key(obs)
         options: list[tuple[str, Move | None, UIElement | None]] = [
-            (e.signature(), None, e) for e in _candidates(obs, memory)
+            (e.signature(), None, e) for e in _candidates(obs, ledger)
         ]
         scrollable = any(e.scrollable for e in obs.elements)
         pseudo: list[MoveKind] = ["back"] + (["scroll_down", "scroll_up"] if scrollable else [])
         for kind in pseudo:
             key = f"{kind}@{screen}"
-            if key not in memory.blacklist:
+            if key not in ledger.blacklist:
                 options.append((key, Move(kind), None))
 
         # Elements before scroll/back at equal try counts: leaving a screen early wastes the budget.
         def rank(option: tuple[str, Move | None, UIElement | None]) -> tuple[int, bool]:
-            return (memory.tried[option[0]], option[2] is None)
+            return (ledger.tried[option[0]], option[2] is None)
 
         least = min(rank(o) for o in options)
         pool = [o for o in options if rank(o) == least]

@@ -10,10 +10,17 @@ from typing import Protocol
 
 from openmobile_core.device.base import Device
 from openmobile_core.explore.observe import Observation, observe
-from openmobile_core.explore.policy import AppMemory, Frontier, Move, Policy
+from openmobile_core.explore.policy import ExplorationLedger, Frontier, Move, Policy
 from openmobile_core.store.blobs import BlobStore
-from openmobile_core.store.exploration import SessionRecord, observation_id, session_id, transition_id
+from openmobile_core.store.exploration import observation_id, session_id, transition_id
 from openmobile_core.store.ids import stable_id
+from openmobile_core.store.records.exploration import (
+    BlacklistEntry,
+    ObservationRow,
+    SessionRecord,
+    SessionRow,
+    TransitionRow,
+)
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.element import UIElement
 
@@ -94,7 +101,7 @@ def run_session(
     device: Device,
     spec: SessionSpec,
     policy: Policy,
-    memory: AppMemory,
+    ledger: ExplorationLedger,
     text: TextSource,
     blobs: BlobStore,
     *,
@@ -109,35 +116,35 @@ def run_session(
     device.reset_app(spec.app, spec.seed)
     device.launch_app(spec.app)
     obs = observe(device, stable_timeout)
-    observations: list[dict] = []
-    transitions: list[dict] = []
-    new_blacklist: dict[str, dict] = {}
+    observations: list[ObservationRow] = []
+    transitions: list[TransitionRow] = []
+    new_blacklist: dict[str, BlacklistEntry] = {}
 
     def add_obs(o: Observation) -> str:
         oid = observation_id(sid, len(observations))
         sha = blobs.put(o.screenshot, "png")
         observations.append(
-            {
-                "id": oid,
-                "run_id": spec.run_id,
-                "session_id": sid,
-                "app": spec.app,
-                "step": len(observations),
-                "screenshot_sha": sha,
-                "hierarchy": o.hierarchy,
-                "package": o.package,
-                "activity": o.activity,
-                "width": o.size[0],
-                "height": o.size[1],
-                "gt_state_id": o.gt_state_id,
-            }
+            ObservationRow(
+                id=oid,
+                run_id=spec.run_id,
+                session_id=sid,
+                app=spec.app,
+                step=len(observations),
+                screenshot_sha=sha,
+                hierarchy=o.hierarchy,
+                package=o.package,
+                activity=o.activity,
+                width=o.size[0],
+                height=o.size[1],
+                gt_state_id=o.gt_state_id,
+            )
         )
         return oid
 
     current_id = add_obs(obs)
     changed_count = left_count = 0
     for step in range(spec.steps):
-        move = policy.choose(obs, memory, rng)
+        move = policy.choose(obs, ledger, rng)
         action = perform(device, move, obs, spec.app, text, rng)
         after = observe(device, stable_timeout)
         changed = after.fingerprint() != obs.fingerprint()
@@ -145,35 +152,35 @@ def run_session(
         after_id = add_obs(after)
         element = move.element
         transitions.append(
-            {
-                "id": transition_id(sid, step),
-                "run_id": spec.run_id,
-                "session_id": sid,
-                "app": spec.app,
-                "step": step,
-                "from_observation_id": current_id,
-                "to_observation_id": after_id,
-                "action": action.to_json(),
-                "action_type": move.kind,
-                "target_signature": element.signature() if element else None,
-                "target_label": element.label if element else None,
-                "target_class": element.class_name if element else None,
-                "target_bounds": element.bounds.to_string() if element else None,
-                "changed": changed,
-                "left_app": left,
-            }
+            TransitionRow(
+                id=transition_id(sid, step),
+                run_id=spec.run_id,
+                session_id=sid,
+                app=spec.app,
+                step=step,
+                from_observation_id=current_id,
+                to_observation_id=after_id,
+                action=action.to_json(),
+                action_type=move.kind,
+                target_signature=element.signature() if element else None,
+                target_label=element.label if element else None,
+                target_class=element.class_name if element else None,
+                target_bounds=element.bounds.to_string() if element else None,
+                changed=changed,
+                left_app=left,
+            )
         )
         key = element.signature() if element else Frontier.pseudo_key(move, obs)
-        memory.tried[key] += 1
+        ledger.tried[key] += 1
         if not changed:
-            memory.blacklist.add(key)
-            new_blacklist[key] = {
-                "id": stable_id("bl", spec.run_id, spec.app, key),
-                "run_id": spec.run_id,
-                "app": spec.app,
-                "signature": key,
-                "label": element.label if element else move.kind,
-            }
+            ledger.blacklist.add(key)
+            new_blacklist[key] = BlacklistEntry(
+                id=stable_id("bl", spec.run_id, spec.app, key),
+                run_id=spec.run_id,
+                app=spec.app,
+                signature=key,
+                label=element.label if element else move.kind,
+            )
         changed_count += changed
         if left:
             left_count += 1
@@ -183,17 +190,19 @@ def run_session(
         obs, current_id = after, after_id
         if on_step is not None:
             on_step(step)
-    session_row = {
-        "id": sid,
-        "run_id": spec.run_id,
-        "shard_id": spec.shard_id,
-        "app": spec.app,
-        "session_index": spec.index,
-        "seed": spec.seed,
-        "policy": policy_name or policy.name,
-        "device_serial": device.serial,
-        "steps": spec.steps,
-        "left_app_count": left_count,
-    }
-    record = SessionRecord(session_row, observations, transitions, list(new_blacklist.values()))
+    session_row = SessionRow(
+        id=sid,
+        run_id=spec.run_id,
+        shard_id=spec.shard_id,
+        app=spec.app,
+        session_index=spec.index,
+        seed=spec.seed,
+        policy=policy_name or policy.name,
+        device_serial=device.serial,
+        steps=spec.steps,
+        left_app_count=left_count,
+    )
+    record = SessionRecord(
+        session_row, tuple(observations), tuple(transitions), tuple(new_blacklist.values())
+    )
     return record, SessionStats(spec.steps, changed_count, left_count, len(new_blacklist))

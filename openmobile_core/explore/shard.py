@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from openmobile_core.config import ExploreConfig
 from openmobile_core.device.base import Device
-from openmobile_core.explore.policy import AppMemory, make_policy
+from openmobile_core.explore.policy import ExplorationLedger, make_policy
 from openmobile_core.explore.session import SessionSpec, TextSource, run_session
 from openmobile_core.store.db import Store
 from openmobile_core.store.exploration import ExplorationRepo
@@ -40,7 +40,7 @@ def explore_app(
     """Run the sessions not yet in the store (resume after a failure picks up where it stopped)."""
     repo = ExplorationRepo(store)
     done = repo.done_sessions(run_id, app)
-    memory = AppMemory(blacklist=repo.blacklist(run_id, app), tried=repo.tried_counts(run_id, app))
+    ledger = ExplorationLedger(blacklist=repo.blacklist(run_id, app), tried=repo.tried_counts(run_id, app))
     policy = make_policy(cfg)
     ran = transitions = blacklisted = left = 0
     for index in session_indices:
@@ -48,7 +48,7 @@ def explore_app(
             continue
         spec = SessionSpec(run_id, app, index, cfg.steps, run_seed, shard_id)
         record, stats = run_session(
-            device, spec, policy, memory, text, store.blobs, stable_timeout=stable_timeout
+            device, spec, policy, ledger, text, store.blobs, stable_timeout=stable_timeout
         )
         repo.write_session(record)
         ran += 1

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import asdict
 from typing import Any
 
 from openmobile_core.store.db import Store
 from openmobile_core.store.ids import stable_id
+from openmobile_core.store.records.exploration import SessionRecord
 
 
 def session_id(run_id: str, app: str, index: int) -> str:
@@ -22,34 +23,24 @@ def transition_id(session: str, step: int) -> str:
     return stable_id("tr", session, step)
 
 
-@dataclass(frozen=True, slots=True)
-class SessionRecord:
-    """Everything one exploration session produced, written together or not at all."""
-
-    session: dict[str, Any]
-    observations: list[dict[str, Any]]
-    transitions: list[dict[str, Any]]
-    blacklist: list[dict[str, Any]]
-
-
 class ExplorationRepo:
     def __init__(self, store: Store) -> None:
         self.store = store
 
     def write_session(self, record: SessionRecord) -> None:
         with self.store.transaction() as cur:
-            self.store.upsert("observations", record.observations, cur=cur)
-            self.store.upsert("transitions", record.transitions, cur=cur)
+            self.store.upsert("observations", [asdict(o) for o in record.observations], cur=cur)
+            self.store.upsert("transitions", [asdict(t) for t in record.transitions], cur=cur)
             if record.blacklist:
                 # hits: how many sessions found this element did nothing (a rerun of a written session
                 # never happens: done sessions are skipped).
                 cur.executemany(
                     "INSERT INTO blacklist (id, run_id, app, signature, label, hits) VALUES (?, ?, ?, ?, ?, 1) "
                     "ON CONFLICT (id) DO UPDATE SET hits = blacklist.hits + 1",
-                    [[b["id"], b["run_id"], b["app"], b["signature"], b["label"]] for b in record.blacklist],
+                    [[b.id, b.run_id, b.app, b.signature, b.label] for b in record.blacklist],
                 )
             # The session row goes last: its presence marks the session complete for resume.
-            self.store.upsert("sessions", [record.session], cur=cur)
+            self.store.upsert("sessions", [asdict(record.session)], cur=cur)
 
     def done_sessions(self, run_id: str, app: str) -> set[int]:
         rows = (

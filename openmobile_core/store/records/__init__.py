@@ -1,0 +1,1 @@
+"""Frozen records that the store persists, below every stage that produces them."""

@@ -6,11 +6,11 @@ import hashlib
 import random
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
 
 from openmobile_core.device.base import Device
+from openmobile_core.explore.moves import Step, TextSource, plan, still_due
 from openmobile_core.explore.observe import Observation, observe
-from openmobile_core.explore.policy import ExplorationLedger, Frontier, Move, Policy
+from openmobile_core.explore.policy import ExplorationLedger, Frontier, Policy
 from openmobile_core.store.blobs import BlobStore
 from openmobile_core.store.exploration import observation_id, session_id, transition_id
 from openmobile_core.store.ids import stable_id
@@ -21,14 +21,7 @@ from openmobile_core.store.records.exploration import (
     SessionRow,
     TransitionRow,
 )
-from openmobile_core.ui.actions import Action
-from openmobile_core.ui.element import UIElement
-
-
-class TextSource(Protocol):
-    """Chooses the text to type into an editable field (the ``text_input`` role)."""
-
-    def text_for(self, element: UIElement, app: str, screen_texts: list[str], rng: random.Random) -> str: ...
+from openmobile_core.ui.actuation import perform
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,44 +50,6 @@ class SessionStats:
     changed: int
     left_app: int
     blacklisted: int
-
-
-def _scroll_box(obs: Observation) -> tuple[int, int, int, int]:
-    boxes = [e.bounds for e in obs.elements if e.scrollable]
-    if boxes:
-        b = max(boxes, key=lambda b: b.area)
-        return (b.left, b.top, b.right, b.bottom)
-    w, h = obs.size
-    return (0, h // 5, w, h * 4 // 5)
-
-
-def perform(
-    device: Device, move: Move, obs: Observation, app: str, text: TextSource, rng: random.Random
-) -> Action:
-    """Carry out ``move`` and return the mobile_use action that describes it."""
-    size = obs.size
-    if move.kind in ("click", "long_press", "type"):
-        assert move.element is not None
-        x, y = move.element.bounds.center
-        if move.kind == "click":
-            device.tap(x, y)
-            return Action.from_pixels("click", size, xy=(x, y))
-        if move.kind == "long_press":
-            device.long_press(x, y, 1.0)
-            return Action.from_pixels("long_press", size, xy=(x, y), time=1.0)
-        device.tap(x, y)  # focus the field first, as a finger would
-        value = text.text_for(move.element, app, [e.text for e in obs.elements if e.text], rng)
-        device.type_text(value)
-        return Action.type_text(value)
-    if move.kind in ("scroll_up", "scroll_down"):
-        left, top, right, bottom = _scroll_box(obs)
-        cx = (left + right) // 2
-        hi, lo = top + (bottom - top) // 5, bottom - (bottom - top) // 5
-        start, end = ((cx, lo), (cx, hi)) if move.kind == "scroll_down" else ((cx, hi), (cx, lo))
-        device.swipe(*start, *end, 0.3)
-        return Action.from_pixels("swipe", size, xy=start, xy2=end)
-    device.press_key("back")
-    return Action.system_button("Back")
 
 
 def run_session(
@@ -143,9 +98,14 @@ def run_session(
 
     current_id = add_obs(obs)
     changed_count = left_count = 0
+    pending: Step | None = None
     for step in range(spec.steps):
-        move = policy.choose(obs, ledger, rng)
-        action = perform(device, move, obs, spec.app, text, rng)
+        if pending is None:
+            now, pending = plan(policy.choose(obs, ledger, rng), obs, spec.app, text, rng)
+        else:
+            now, pending = pending, None
+        move, action = now.move, now.action
+        perform(device, action)
         after = observe(device, stable_timeout)
         changed = after.fingerprint() != obs.fingerprint()
         left = after.package != spec.app
@@ -182,6 +142,8 @@ def run_session(
                 label=element.label if element else move.kind,
             )
         changed_count += changed
+        if pending is not None:
+            pending = None if left else still_due(pending, after)
         if left:
             left_count += 1
             device.launch_app(spec.app)

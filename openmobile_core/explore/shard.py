@@ -7,8 +7,9 @@ from dataclasses import dataclass
 
 from openmobile_core.config import ExploreConfig
 from openmobile_core.device.base import Device
+from openmobile_core.explore.moves import TextSource
 from openmobile_core.explore.policy import ExplorationLedger, make_policy
-from openmobile_core.explore.session import SessionSpec, TextSource, run_session
+from openmobile_core.explore.session import SessionSpec, run_session
 from openmobile_core.store.db import Store
 from openmobile_core.store.exploration import ExplorationRepo
 

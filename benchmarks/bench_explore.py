@@ -1,5 +1,6 @@
 """Exploration benchmarks: steps/s per simulated device with latency, 1→4 device scaling, and
-random walk vs frontier coverage of ground-truth screen templates at the same step budget.
+random walk vs frontier coverage of ground-truth screen templates at the same step budget, each
+with its share of no-op steps (next screen equal to the screen).
 
 Run: .venv/bin/python benchmarks/bench_explore.py [--quick]
 """
@@ -54,8 +55,8 @@ def throughput(devices: int, sessions: int, steps: int, latency_scale: float) ->
     return devices * sessions * steps / elapsed
 
 
-def coverage(policy: str, sessions: int, steps: int) -> tuple[int, int]:
-    """(templates reached, total steps) over every app at the same budget."""
+def coverage(policy: str, sessions: int, steps: int) -> tuple[int, int, float]:
+    """(templates reached, total steps, share of no-op steps) over every app at the same budget."""
     with tempfile.TemporaryDirectory() as tmp, Store(Path(tmp)) as store:
         cfg = ExploreConfig(steps=steps, policy=policy)
         dev = SimDevice("sim-0", seed=0)
@@ -70,8 +71,10 @@ def coverage(policy: str, sessions: int, steps: int) -> tuple[int, int]:
                 cfg=cfg,
                 text=TEXT,
             )
-        states = ExplorationRepo(store).gt_states("cov")
-        return len({template_of(s) for s in states}), sessions * steps * len(user_packages())
+        repo = ExplorationRepo(store)
+        states = repo.gt_states("cov")
+        noop = repo.noop_share("cov") or 0.0
+        return len({template_of(s) for s in states}), sessions * steps * len(user_packages()), noop
 
 
 def main() -> None:
@@ -84,9 +87,13 @@ def main() -> None:
     print(f"throughput with latency model: 1 device {one:.2f} steps/s, 4 devices {four:.2f} steps/s")
     print(f"scaling 4 vs 1 devices: {four / one:.2f}x (target >= 3.2x)")
     cov_sessions = 3 if args.quick else 5
-    random_t, budget = coverage("random", cov_sessions, 10)
-    frontier_t, _ = coverage("frontier", cov_sessions, 10)
-    print(f"coverage at {budget} steps: random walk {random_t} templates, frontier {frontier_t} templates")
+    random_t, budget, random_noop = coverage("random", cov_sessions, 10)
+    frontier_t, _, frontier_noop = coverage("frontier", cov_sessions, 10)
+    print(
+        f"coverage at {budget} steps: random walk {random_t} templates (no-op steps {random_noop:.1%}), "
+        f"frontier {frontier_t} templates (no-op steps {frontier_noop:.1%})"
+    )
+    print(f"no-op step share of the default walk: {random_noop:.1%} (target < 10%)")
     print(f"frontier / random coverage: {frontier_t / max(1, random_t):.2f}x (target >= 1.3x)")
 
 

@@ -26,6 +26,10 @@ def resolve_apps(apps: str | list[str] | None) -> list[str]:
     return list(apps)
 
 
+def _share(part: int, total: int) -> str:
+    return f"{part}/{total} ({part / total:.0%})" if total else "0/0"
+
+
 @flow(name="explore", task_runner=ThreadPoolTaskRunner(max_workers=16), log_prints=True)
 def explore_flow(
     run: str,
@@ -92,8 +96,12 @@ def explore_flow(
                 "transitions": r.get("transitions", 0),
                 "distinct elements": r.get("distinct_elements", 0),
                 "left app": r.get("left_app", 0),
+                "no-op steps": _share(r.get("noop_steps", 0), r.get("transitions", 0)),
                 "failures": summary.failed.get(app, "")[:200],
             }
         )
     publish_table(STAGE, run, rows)
+    noop = ExplorationRepo(store).noop_share(run)
+    if noop is not None:
+        print(f"explore run {run}: {noop:.1%} of steps changed nothing (no-op steps)")
     return summary.as_dict()

@@ -27,6 +27,7 @@ from openmobile_cli.context import AppContext, console, ctx_of, err_console
 from openmobile_core.config import redacted
 from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.store import Store
+from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.runs import RunRepo
 
 GLOBAL_OPTIONS = ("--config", "-c", "--data-dir", "--seed")
@@ -112,10 +113,16 @@ def status(
     run: Annotated[str | None, typer.Option("--run", help="only this run")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
 ) -> None:
-    """One row per shard: run, stage, app, status, attempts, last error."""
+    """One row per shard: run, stage, app, status, attempts, no-op steps (explore), last error."""
     settings = ctx_of(ctx).settings()
     with Store(settings.data_dir) as store:
         shards = RunRepo(store).shards(run_id=run)
+        explored = ExplorationRepo(store)
+        noop = {r: explored.noop_steps(r) for r in sorted({s.run_id for s in shards if s.stage == "explore"})}
+
+    def noop_of(s) -> tuple[int, int] | None:
+        return noop[s.run_id].get(s.app) if s.stage == "explore" and s.run_id in noop else None
+
     if as_json:
         typer.echo(
             json.dumps(
@@ -127,6 +134,7 @@ def status(
                         "slice": s.slice,
                         "status": s.status,
                         "attempts": s.attempts,
+                        "noop_steps": list(noop_of(s) or ()) or None,
                         "last_error": s.last_error,
                     }
                     for s in shards
@@ -138,7 +146,7 @@ def status(
         console.print("no shards yet" + (f" for run {run!r}" if run else ""))
         return
     table = Table(title="shards")
-    for column in ("run", "stage", "app", "slice", "status", "attempts", "last error"):
+    for column in ("run", "stage", "app", "slice", "status", "attempts", "no-op steps", "last error"):
         table.add_column(column)
     colors = {"done": "green", "failed": "red", "running": "yellow", "pending": "white"}
     for s in shards:
@@ -149,9 +157,17 @@ def status(
             s.slice,
             f"[{colors.get(s.status, 'white')}]{s.status}[/]",
             str(s.attempts),
+            _noop_cell(noop_of(s)),
             (s.last_error or "")[:80],
         )
     console.print(table)
+
+
+def _noop_cell(counts: tuple[int, int] | None) -> str:
+    """Steps whose next screen equalled the screen, of all the shard's steps."""
+    if counts is None or not counts[1]:
+        return ""
+    return f"{counts[0]}/{counts[1]} ({counts[0] / counts[1]:.0%})"
 
 
 def _register() -> None:

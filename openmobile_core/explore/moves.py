@@ -14,6 +14,7 @@ from typing import Protocol
 
 from openmobile_core.explore.observe import Observation
 from openmobile_core.explore.policy import Move
+from openmobile_core.explore.scroll import scroll_target
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.element import UIElement
 
@@ -33,11 +34,10 @@ class Step:
 
 
 def scroll_box(obs: Observation) -> tuple[int, int, int, int]:
-    """The largest scrollable element's bounds (the middle of the screen when nothing scrolls)."""
-    boxes = [e.bounds for e in obs.elements if e.scrollable]
-    if boxes:
-        b = max(boxes, key=lambda b: b.area)
-        return (b.left, b.top, b.right, b.bottom)
+    """The scroll target's bounds (the middle of the screen when nothing scrolls)."""
+    target = scroll_target(obs.elements)
+    if target is not None:
+        return target.bounds.as_tuple()
     w, h = obs.size
     return (0, h // 5, w, h * 4 // 5)
 

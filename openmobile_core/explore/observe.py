@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from openmobile_core.device.base import Device
@@ -11,6 +12,11 @@ from openmobile_core.ui.element import UIElement
 from openmobile_core.ui.hierarchy import parse_hierarchy
 
 KEYBOARD_PACKAGES = ("com.google.android.inputmethod.latin",)
+
+
+def interactable(elements: Iterable[UIElement]) -> list[UIElement]:
+    """The elements a walk may act on: interactable ones outside the on-screen keyboard."""
+    return [e for e in elements if e.is_interactable and e.package not in KEYBOARD_PACKAGES]
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,7 +31,7 @@ class Observation:
 
     @property
     def interactable(self) -> list[UIElement]:
-        return [e for e in self.elements if e.is_interactable and e.package not in KEYBOARD_PACKAGES]
+        return interactable(self.elements)
 
     def fingerprint(self) -> str:
         """What 'the screen changed' compares: every node's identity, checked/selected/focused state and

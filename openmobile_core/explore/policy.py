@@ -1,18 +1,28 @@
-"""Exploration policies behind one interface: the paper's weighted random walk and a frontier policy."""
+"""Exploration policies behind one interface: the paper's random walk (with our scroll/back moves)
+and a frontier policy.
+
+The paper's part (appendix "Environment Exploration Algorithm", after OS-Genesis): sessions of 10
+steps, each picking a random interactable element of the accessibility tree to click or type into,
+and a blacklist of elements that do nothing. Ours: the scroll up / scroll down / back moves, their
+weights (element 10 against 3 each), long-press 1 in 10 on long-clickable elements, scroll offered
+only where something scrolls (``explore/scroll.py``) and elements that leave the app blacklisted too.
+"""
 
 from __future__ import annotations
 
-import hashlib
 import random
-from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal, Protocol
 
 from openmobile_core.config import ExploreConfig
+from openmobile_core.explore.ledger import ExplorationLedger, pseudo_key
 from openmobile_core.explore.observe import Observation
+from openmobile_core.explore.scroll import ScrollKind, offered_by_hierarchy
 from openmobile_core.ui.element import UIElement
 
 MoveKind = Literal["click", "long_press", "type", "scroll_up", "scroll_down", "back"]
+
+__all__ = ["ExplorationLedger", "Frontier", "Move", "MoveKind", "Policy", "RandomWalk", "make_policy"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,19 +37,19 @@ class Move:
         return self.element.signature() if self.element is not None else None
 
 
-@dataclass
-class ExplorationLedger:
-    """What a policy may know about the app so far (shared by the sessions of one shard): the
-    blacklist and how often each element or pseudo-move has been tried."""
-
-    blacklist: set[str] = field(default_factory=set)
-    tried: Counter[str] = field(default_factory=Counter)
-
-
 class Policy(Protocol):
     name: str
 
-    def choose(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random) -> Move: ...
+    def choose(
+        self,
+        obs: Observation,
+        ledger: ExplorationLedger,
+        rng: random.Random,
+        scrolls: tuple[ScrollKind, ...] | None = None,
+    ) -> Move:
+        """The next move on ``obs``. ``scrolls``: the scroll moves the screen offers (the session
+        knows where its lists are); ``None`` means what the hierarchy alone tells."""
+        ...
 
 
 def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) -> Move:
@@ -54,19 +64,30 @@ def _candidates(obs: Observation, ledger: ExplorationLedger) -> list[UIElement]:
     return [e for e in obs.interactable if e.signature() not in ledger.blacklist]
 
 
+def _scrolls(obs: Observation, scrolls: tuple[ScrollKind, ...] | None) -> tuple[ScrollKind, ...]:
+    return offered_by_hierarchy(obs.elements) if scrolls is None else scrolls
+
+
 class RandomWalk:
-    """The paper's walk: element actions weight 10 (uniform over elements), scroll up / scroll down /
-    back weight 3 each; long-press 1 in 10 on long-clickable elements; editable fields get typed text."""
+    """The paper's walk over the interactable, non-blacklisted elements (weight ``element_weight``,
+    uniform among them), plus our moves: each offered scroll direction with ``scroll_weight`` and
+    back with ``back_weight``."""
 
     name = "random"
 
     def __init__(self, cfg: ExploreConfig) -> None:
         self.cfg = cfg
 
-    def choose(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random) -> Move:
+    def choose(
+        self,
+        obs: Observation,
+        ledger: ExplorationLedger,
+        rng: random.Random,
+        scrolls: tuple[ScrollKind, ...] | None = None,
+    ) -> Move:
         elements = _candidates(obs, ledger)
-        kinds: list[str] = ["scroll_up", "scroll_down", "back"]
-        weights = [self.cfg.scroll_weight, self.cfg.scroll_weight, self.cfg.back_weight]
+        kinds: list[str] = [*_scrolls(obs, scrolls), "back"]
+        weights = [self.cfg.scroll_weight] * (len(kinds) - 1) + [self.cfg.back_weight]
         if elements:
             kinds.insert(0, "element")
             weights.insert(0, self.cfg.element_weight)
@@ -76,31 +97,29 @@ class RandomWalk:
         return Move(kind)  # type: ignore[arg-type]
 
 
-def _screen_key(obs: Observation) -> str:
-    sigs = sorted({e.signature() for e in obs.interactable})
-    return hashlib.sha1(("|".join(sigs) + obs.package).encode()).hexdigest()[:12]
-
-
 class Frontier:
     """Prefer what this app has never been tried on: untried elements first, then the least tried.
-    Scrolls and back on a screen count as pseudo-elements of that screen, so they get tried too."""
+    Back and the offered scrolls on a screen count as pseudo-elements of that screen, so they get
+    tried too (their tries are counted in the ledger, never blacklisted)."""
 
     name = "frontier"
 
     def __init__(self, cfg: ExploreConfig) -> None:
         self.cfg = cfg
 
-    def choose(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random) -> Move:
-        screen = _screen_key(obs)
+    def choose(
+        self,
+        obs: Observation,
+        ledger: ExplorationLedger,
+        rng: random.Random,
+        scrolls: tuple[ScrollKind, ...] | None = None,
+    ) -> Move:
         options: list[tuple[str, Move | None, UIElement | None]] = [
             (e.signature(), None, e) for e in _candidates(obs, ledger)
         ]
-        scrollable = any(e.scrollable for e in obs.elements)
-        pseudo: list[MoveKind] = ["back"] + (["scroll_down", "scroll_up"] if scrollable else [])
+        pseudo: list[MoveKind] = ["back", *sorted(_scrolls(obs, scrolls))]
         for kind in pseudo:
-            key = f"{kind}@{screen}"
-            if key not in ledger.blacklist:
-                options.append((key, Move(kind), None))
+            options.append((self.pseudo_key(Move(kind), obs), Move(kind), None))
 
         # Elements before scroll/back at equal try counts: leaving a screen early wastes the budget.
         def rank(option: tuple[str, Move | None, UIElement | None]) -> tuple[int, bool]:
@@ -108,7 +127,7 @@ class Frontier:
 
         least = min(rank(o) for o in options)
         pool = [o for o in options if rank(o) == least]
-        key, move, element = rng.choice(pool)
+        _key, move, element = rng.choice(pool)
         if element is not None:
             return _element_move(element, self.cfg, rng)
         assert move is not None
@@ -116,7 +135,7 @@ class Frontier:
 
     @staticmethod
     def pseudo_key(move: Move, obs: Observation) -> str:
-        return f"{move.kind}@{_screen_key(obs)}"
+        return pseudo_key(move.kind, obs.elements, obs.package)
 
 
 def make_policy(cfg: ExploreConfig) -> Policy:

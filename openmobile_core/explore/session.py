@@ -11,6 +11,7 @@ from openmobile_core.device.base import Device
 from openmobile_core.explore.moves import Step, TextSource, plan, still_due
 from openmobile_core.explore.observe import Observation, observe
 from openmobile_core.explore.policy import ExplorationLedger, Frontier, Policy
+from openmobile_core.explore.scroll import ScrollPositions
 from openmobile_core.store.blobs import BlobStore
 from openmobile_core.store.exploration import observation_id, session_id, transition_id
 from openmobile_core.store.ids import stable_id
@@ -99,9 +100,11 @@ def run_session(
     current_id = add_obs(obs)
     changed_count = left_count = 0
     pending: Step | None = None
+    scrolls = ScrollPositions()
     for step in range(spec.steps):
         if pending is None:
-            now, pending = plan(policy.choose(obs, ledger, rng), obs, spec.app, text, rng)
+            move = policy.choose(obs, ledger, rng, scrolls.offered(obs.elements))
+            now, pending = plan(move, obs, spec.app, text, rng)
         else:
             now, pending = pending, None
         move, action = now.move, now.action
@@ -131,21 +134,22 @@ def run_session(
             )
         )
         key = element.signature() if element else Frontier.pseudo_key(move, obs)
-        ledger.tried[key] += 1
-        if not changed:
-            ledger.blacklist.add(key)
+        if ledger.record(key, is_element=element is not None, changed=changed, left_app=left):
+            assert element is not None
             new_blacklist[key] = BlacklistEntry(
                 id=stable_id("bl", spec.run_id, spec.app, key),
                 run_id=spec.run_id,
                 app=spec.app,
                 signature=key,
-                label=element.label if element else move.kind,
+                label=element.label,
             )
+        scrolls.after(move.kind, obs.elements, changed)
         changed_count += changed
         if pending is not None:
             pending = None if left else still_due(pending, after)
         if left:
             left_count += 1
+            scrolls = ScrollPositions()
             device.launch_app(spec.app)
             after = observe(device, stable_timeout)
             after_id = add_obs(after)

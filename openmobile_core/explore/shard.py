@@ -7,8 +7,9 @@ from dataclasses import dataclass
 
 from openmobile_core.config import ExploreConfig
 from openmobile_core.device.base import Device
+from openmobile_core.explore.ledger import ExplorationLedger
 from openmobile_core.explore.moves import TextSource
-from openmobile_core.explore.policy import ExplorationLedger, make_policy
+from openmobile_core.explore.policy import make_policy
 from openmobile_core.explore.session import SessionSpec, run_session
 from openmobile_core.store.db import Store
 from openmobile_core.store.exploration import ExplorationRepo
@@ -41,7 +42,9 @@ def explore_app(
     """Run the sessions not yet in the store (resume after a failure picks up where it stopped)."""
     repo = ExplorationRepo(store)
     done = repo.done_sessions(run_id, app)
-    ledger = ExplorationLedger(blacklist=repo.blacklist(run_id, app), tried=repo.tried_counts(run_id, app))
+    # Rebuilt from the stored steps by the rule the live walk applies: a resumed shard goes on
+    # exactly as an uninterrupted one would.
+    ledger = ExplorationLedger.replay(repo.step_history(run_id, app))
     policy = make_policy(cfg)
     ran = transitions = blacklisted = left = 0
     for index in session_indices:

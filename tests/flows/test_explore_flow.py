@@ -127,6 +127,8 @@ def test_disconnects_fail_shards_and_rerun_completes_them(prefect_server, data_d
         runner.invoke(app, ["--data-dir", str(data_dir), "status", "--run", "r1", "--json"]).output
     )
     assert {r["status"] for r in rows} == {"done"}
+    # Each explore shard reports its no-op steps (next screen equal to the screen) of all its steps.
+    assert all(r["noop_steps"][1] == 15 and 0 <= r["noop_steps"][0] <= 15 for r in rows), rows
     store = store_for(data_dir)
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary("r1")}
     assert all(stats[a]["sessions"] == 3 and stats[a]["transitions"] == 15 for a in APPS)

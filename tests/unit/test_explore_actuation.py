@@ -72,12 +72,10 @@ def _digest(xml: str) -> str:
     return hashlib.sha1(xml.encode()).hexdigest()
 
 
-@pytest.mark.parametrize("app, seed", [("org.tasks", 3), ("net.gsantner.markor", 0)])
-def test_recorded_actions_replay_the_session_on_a_fresh_phone(data_dir, app, seed):
-    """Every stored transition's action, performed on a fresh phone from the same state, gives the
-    recorded next screen (typing included: the focusing click is a step of its own)."""
-    spec = SessionSpec("r1", app, 0, 10, seed)
-    with Store(data_dir) as store:
+def _session_with_typing(store: Store, app: str):
+    """The first of a few sessions of ``app`` in which the walk typed (deterministic: fixed seeds)."""
+    for seed in range(12):
+        spec = SessionSpec("r1", app, 0, 10, seed)
         record, _ = run_session(
             SimDevice("sim-0", seed=0),
             spec,
@@ -86,8 +84,17 @@ def test_recorded_actions_replay_the_session_on_a_fresh_phone(data_dir, app, see
             TEXT,
             store.blobs,
         )
-    kinds = [t.action_type for t in record.transitions]
-    assert "type" in kinds and "click" in kinds  # the session exercises typing
+        if "type" in {t.action_type for t in record.transitions}:
+            return spec, record
+    raise AssertionError(f"no session of {app} typed")
+
+
+@pytest.mark.parametrize("app", ["org.tasks", "net.gsantner.markor", "com.google.android.contacts"])
+def test_recorded_actions_replay_the_session_on_a_fresh_phone(data_dir, app):
+    """Every stored transition's action, performed on a fresh phone from the same state, gives the
+    recorded next screen (typing included: the focusing click is a step of its own)."""
+    with Store(data_dir) as store:
+        spec, record = _session_with_typing(store, app)
     hierarchy = {o.id: o.hierarchy for o in record.observations}
     fresh = SimDevice("sim-1", seed=42)
     fresh.reset_app(app, spec.seed)

@@ -75,3 +75,17 @@ class SessionRecord:
     observations: tuple[ObservationRow, ...]
     transitions: tuple[TransitionRow, ...]
     blacklist: tuple[BlacklistEntry, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class StepHistory:
+    """A stored step as a resumed shard replays it: what was tried on which screen, and its outcome."""
+
+    session_index: int
+    step: int
+    action_type: str
+    target_signature: str | None
+    changed: bool
+    left_app: bool
+    from_hierarchy: str
+    from_package: str

@@ -3,7 +3,7 @@ and a frontier policy.
 
 The paper's part (appendix "Environment Exploration Algorithm", after OS-Genesis): sessions of 10
 steps, each picking a random interactable element of the accessibility tree to click or type into,
-and a blacklist of elements that do nothing. Ours: the scroll up / scroll down / back moves, their
+and a blacklist of "non-interactable" elements (here: whose action changed nothing). Ours: the scroll up / scroll down / back moves, their
 weights (element 10 against 3 each), long-press 1 in 10 on long-clickable elements, scroll offered
 only where something scrolls (``explore/scroll.py``) and elements that leave the app blacklisted too.
 """

@@ -8,9 +8,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from openmobile_core.device.base import Device
+from openmobile_core.explore.ledger import ExplorationLedger, pseudo_key
 from openmobile_core.explore.moves import Step, TextSource, plan, still_due
 from openmobile_core.explore.observe import Observation, observe
-from openmobile_core.explore.policy import ExplorationLedger, Frontier, Policy
+from openmobile_core.explore.policy import Policy
 from openmobile_core.explore.scroll import ScrollPositions
 from openmobile_core.store.blobs import BlobStore
 from openmobile_core.store.exploration import observation_id, session_id, transition_id
@@ -133,7 +134,7 @@ def run_session(
                 left_app=left,
             )
         )
-        key = element.signature() if element else Frontier.pseudo_key(move, obs)
+        key = element.signature() if element else pseudo_key(move.kind, obs.elements, obs.package)
         if ledger.record(key, is_element=element is not None, changed=changed, left_app=left):
             assert element is not None
             new_blacklist[key] = BlacklistEntry(

@@ -6,22 +6,24 @@ import hashlib
 import random
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
 
 from openmobile_core.device.base import Device
+from openmobile_core.explore.ledger import ExplorationLedger, pseudo_key
+from openmobile_core.explore.moves import Step, TextSource, plan, still_due
 from openmobile_core.explore.observe import Observation, observe
-from openmobile_core.explore.policy import AppMemory, Frontier, Move, Policy
+from openmobile_core.explore.policy import Policy
+from openmobile_core.explore.scroll import ScrollPositions
 from openmobile_core.store.blobs import BlobStore
-from openmobile_core.store.exploration import SessionRecord, observation_id, session_id, transition_id
+from openmobile_core.store.exploration import observation_id, session_id, transition_id
 from openmobile_core.store.ids import stable_id
-from openmobile_core.ui.actions import Action
-from openmobile_core.ui.element import UIElement
-
-
-class TextSource(Protocol):
-    """Chooses the text to type into an editable field (the ``text_input`` role)."""
-
-    def text_for(self, element: UIElement, app: str, screen_texts: list[str], rng: random.Random) -> str: ...
+from openmobile_core.store.records.exploration import (
+    BlacklistEntry,
+    ObservationRow,
+    SessionRecord,
+    SessionRow,
+    TransitionRow,
+)
+from openmobile_core.ui.actuation import perform
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,49 +54,11 @@ class SessionStats:
     blacklisted: int
 
 
-def _scroll_box(obs: Observation) -> tuple[int, int, int, int]:
-    boxes = [e.bounds for e in obs.elements if e.scrollable]
-    if boxes:
-        b = max(boxes, key=lambda b: b.area)
-        return (b.left, b.top, b.right, b.bottom)
-    w, h = obs.size
-    return (0, h // 5, w, h * 4 // 5)
-
-
-def perform(
-    device: Device, move: Move, obs: Observation, app: str, text: TextSource, rng: random.Random
-) -> Action:
-    """Carry out ``move`` and return the mobile_use action that describes it."""
-    size = obs.size
-    if move.kind in ("click", "long_press", "type"):
-        assert move.element is not None
-        x, y = move.element.bounds.center
-        if move.kind == "click":
-            device.tap(x, y)
-            return Action.from_pixels("click", size, xy=(x, y))
-        if move.kind == "long_press":
-            device.long_press(x, y, 1.0)
-            return Action.from_pixels("long_press", size, xy=(x, y), time=1.0)
-        device.tap(x, y)  # focus the field first, as a finger would
-        value = text.text_for(move.element, app, [e.text for e in obs.elements if e.text], rng)
-        device.type_text(value)
-        return Action.type_text(value)
-    if move.kind in ("scroll_up", "scroll_down"):
-        left, top, right, bottom = _scroll_box(obs)
-        cx = (left + right) // 2
-        hi, lo = top + (bottom - top) // 5, bottom - (bottom - top) // 5
-        start, end = ((cx, lo), (cx, hi)) if move.kind == "scroll_down" else ((cx, hi), (cx, lo))
-        device.swipe(*start, *end, 0.3)
-        return Action.from_pixels("swipe", size, xy=start, xy2=end)
-    device.press_key("back")
-    return Action.system_button("Back")
-
-
 def run_session(
     device: Device,
     spec: SessionSpec,
     policy: Policy,
-    memory: AppMemory,
+    ledger: ExplorationLedger,
     text: TextSource,
     blobs: BlobStore,
     *,
@@ -109,91 +73,103 @@ def run_session(
     device.reset_app(spec.app, spec.seed)
     device.launch_app(spec.app)
     obs = observe(device, stable_timeout)
-    observations: list[dict] = []
-    transitions: list[dict] = []
-    new_blacklist: dict[str, dict] = {}
+    observations: list[ObservationRow] = []
+    transitions: list[TransitionRow] = []
+    new_blacklist: dict[str, BlacklistEntry] = {}
 
     def add_obs(o: Observation) -> str:
         oid = observation_id(sid, len(observations))
         sha = blobs.put(o.screenshot, "png")
         observations.append(
-            {
-                "id": oid,
-                "run_id": spec.run_id,
-                "session_id": sid,
-                "app": spec.app,
-                "step": len(observations),
-                "screenshot_sha": sha,
-                "hierarchy": o.hierarchy,
-                "package": o.package,
-                "activity": o.activity,
-                "width": o.size[0],
-                "height": o.size[1],
-                "gt_state_id": o.gt_state_id,
-            }
+            ObservationRow(
+                id=oid,
+                run_id=spec.run_id,
+                session_id=sid,
+                app=spec.app,
+                step=len(observations),
+                screenshot_sha=sha,
+                hierarchy=o.hierarchy,
+                package=o.package,
+                activity=o.activity,
+                width=o.size[0],
+                height=o.size[1],
+                gt_state_id=o.gt_state_id,
+            )
         )
         return oid
 
     current_id = add_obs(obs)
     changed_count = left_count = 0
+    pending: Step | None = None
+    scrolls = ScrollPositions()
     for step in range(spec.steps):
-        move = policy.choose(obs, memory, rng)
-        action = perform(device, move, obs, spec.app, text, rng)
+        if pending is None:
+            move = policy.choose(obs, ledger, rng, scrolls.offered(obs.elements))
+            now, pending = plan(move, obs, spec.app, text, rng)
+        else:
+            now, pending = pending, None
+        move, action = now.move, now.action
+        perform(device, action)
         after = observe(device, stable_timeout)
         changed = after.fingerprint() != obs.fingerprint()
         left = after.package != spec.app
         after_id = add_obs(after)
         element = move.element
         transitions.append(
-            {
-                "id": transition_id(sid, step),
-                "run_id": spec.run_id,
-                "session_id": sid,
-                "app": spec.app,
-                "step": step,
-                "from_observation_id": current_id,
-                "to_observation_id": after_id,
-                "action": action.to_json(),
-                "action_type": move.kind,
-                "target_signature": element.signature() if element else None,
-                "target_label": element.label if element else None,
-                "target_class": element.class_name if element else None,
-                "target_bounds": element.bounds.to_string() if element else None,
-                "changed": changed,
-                "left_app": left,
-            }
+            TransitionRow(
+                id=transition_id(sid, step),
+                run_id=spec.run_id,
+                session_id=sid,
+                app=spec.app,
+                step=step,
+                from_observation_id=current_id,
+                to_observation_id=after_id,
+                action=action.to_json(),
+                action_type=move.kind,
+                target_signature=element.signature() if element else None,
+                target_label=element.label if element else None,
+                target_class=element.class_name if element else None,
+                target_bounds=element.bounds.to_string() if element else None,
+                changed=changed,
+                left_app=left,
+            )
         )
-        key = element.signature() if element else Frontier.pseudo_key(move, obs)
-        memory.tried[key] += 1
-        if not changed:
-            memory.blacklist.add(key)
-            new_blacklist[key] = {
-                "id": stable_id("bl", spec.run_id, spec.app, key),
-                "run_id": spec.run_id,
-                "app": spec.app,
-                "signature": key,
-                "label": element.label if element else move.kind,
-            }
+        key = element.signature() if element else pseudo_key(move.kind, obs.elements, obs.package)
+        if ledger.record(key, is_element=element is not None, changed=changed, left_app=left):
+            assert element is not None
+            new_blacklist[key] = BlacklistEntry(
+                id=stable_id("bl", spec.run_id, spec.app, key),
+                run_id=spec.run_id,
+                app=spec.app,
+                signature=key,
+                label=element.label,
+            )
+        scrolls.after(move.kind, obs.elements, changed)
         changed_count += changed
+        if pending is not None:
+            pending = None if left else still_due(pending, after)
         if left:
             left_count += 1
+            scrolls = ScrollPositions()
             device.launch_app(spec.app)
             after = observe(device, stable_timeout)
             after_id = add_obs(after)
         obs, current_id = after, after_id
         if on_step is not None:
             on_step(step)
-    session_row = {
-        "id": sid,
-        "run_id": spec.run_id,
-        "shard_id": spec.shard_id,
-        "app": spec.app,
-        "session_index": spec.index,
-        "seed": spec.seed,
-        "policy": policy_name or policy.name,
-        "device_serial": device.serial,
-        "steps": spec.steps,
-        "left_app_count": left_count,
-    }
-    record = SessionRecord(session_row, observations, transitions, list(new_blacklist.values()))
+    session_row = SessionRow(
+        id=sid,
+        run_id=spec.run_id,
+        shard_id=spec.shard_id,
+        app=spec.app,
+        session_index=spec.index,
+        seed=spec.seed,
+        policy=policy_name or policy.name,
+        device_serial=device.serial,
+        steps=spec.steps,
+        left_app_count=left_count,
+    )
+    record = SessionRecord(
+        session_row, tuple(observations), tuple(transitions), tuple(new_blacklist.values())
+    )
     return record, SessionStats(spec.steps, changed_count, left_count, len(new_blacklist))

@@ -7,12 +7,9 @@ import random
 from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import datetime
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal, Protocol
 
 from openmobile_core.sim.views import UI, Entry
-
-if TYPE_CHECKING:
-    from openmobile_core.sim.phone import Phone
 
 ScreenKind = Literal[
     "home", "list", "detail", "form", "dialog", "menu", "picker", "settings", "search", "tabs", "grid"
@@ -20,7 +17,7 @@ ScreenKind = Literal[
 
 
 @dataclass(frozen=True, slots=True)
-class Functionality:
+class FunctionalitySpec:
     """One thing a user can do (``functionality``) or see as their content (``data``) on a screen."""
 
     id: str
@@ -41,7 +38,7 @@ class ScreenDef:
     overlay: bool
     build: Callable[[Ctx], None]
     state_key: Callable[[Ctx], str] | None
-    functionalities: tuple[Functionality, ...]
+    functionalities: tuple[FunctionalitySpec, ...]
 
     @property
     def template_id(self) -> str:
@@ -86,7 +83,9 @@ class App:
 
         def wrap(build: Callable[[Ctx], None]) -> Callable[[Ctx], None]:
             functionalities = tuple(
-                Functionality(f"{self.key}.{id}.{f[0]}", f[1], f[2], f[3] if len(f) > 3 else "functionality")
+                FunctionalitySpec(
+                    f"{self.key}.{id}.{f[0]}", f[1], f[2], f[3] if len(f) > 3 else "functionality"
+                )
                 for f in funcs
             )
             self.screens[id] = ScreenDef(
@@ -109,10 +108,29 @@ class App:
         return {}
 
 
+class PhoneControl(Protocol):
+    """What screens may do to the phone they run on (``sim.phone.Phone`` implements it)."""
+
+    apps: dict[str, App]
+
+    def app_state(self, package: str) -> Any: ...
+    def now(self) -> datetime: ...
+    def entries(self, package: str) -> list[Entry]: ...
+    def top_entry(self, package: str) -> Entry | None: ...
+    def push(self, package: str, screen: str, **args: Any) -> None: ...
+    def pop(self, package: str) -> None: ...
+    def pop_to(self, package: str, screen: str) -> None: ...
+    def launch(self, package: str) -> None: ...
+    def stop(self, package: str) -> None: ...
+    def dismiss_system_dialog(self) -> None: ...
+    def clipboard(self) -> str: ...
+    def set_clipboard(self, text: str) -> None: ...
+
+
 class Ctx:
     """What a screen's ``build`` sees: its layout helper, app state, stack entry and navigation."""
 
-    def __init__(self, phone: Phone, app: App, screen: ScreenDef, entry: Entry, ui: UI) -> None:
+    def __init__(self, phone: PhoneControl, app: App, screen: ScreenDef, entry: Entry, ui: UI) -> None:
         self.phone = phone
         self.app = app
         self.screen = screen

@@ -9,64 +9,27 @@ from __future__ import annotations
 
 import pickle
 import random
-from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from typing import Any
 
 from openmobile_core.sim import theme as T
-from openmobile_core.sim.app import App, Ctx, ScreenDef
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps import all_apps
+from openmobile_core.sim.records import LAUNCHER, START_TIME, SYSTEM, Frame, Layer, PhoneState
+from openmobile_core.sim.render import render_png
+from openmobile_core.sim.system import SystemApp
 from openmobile_core.sim.views import UI, Entry, View
+from openmobile_core.sim.xmldump import dump
 
-LAUNCHER = "com.google.android.apps.nexuslauncher"
-SYSTEM = "android"
-START_TIME = datetime(2026, 10, 15, 9, 0, 0)
+__all__ = ["LAUNCHER", "START_TIME", "SYSTEM", "Frame", "Layer", "Phone", "PhoneState"]
+
 SECONDS_PER_INPUT = 5
-
-
-@dataclass
-class PhoneState:
-    seed: int
-    apps: dict[str, Any]
-    stacks: dict[str, list[Entry]]
-    foreground: str = LAUNCHER
-    recents: list[str] = field(default_factory=list)
-    system_dialog: Entry | None = None
-    system_dialog_app: str = ""
-    clock: datetime = START_TIME
-    clipboard: str = ""
-    inputs: int = 0
-
-
-@dataclass
-class Layer:
-    """One window of the composed screen: its views, whether it blocks what lies below, its package."""
-
-    root: View
-    package: str
-    modal: bool = False
-    dismiss: Any = None
-    screen: ScreenDef | None = None
-
-
-@dataclass
-class Frame:
-    layers: list[Layer]
-    keyboard: bool
-    package: str
-    activity: str
-    screen: ScreenDef
-    state_id: str
-    functionality_ids: tuple[str, ...]
-    dark: bool
 
 
 class Phone:
     """One independent simulated phone with its own state and seed."""
 
     def __init__(self, seed: int = 0, apps: list[App] | None = None) -> None:
-        from openmobile_core.sim.apps import all_apps
-        from openmobile_core.sim.system import SystemApp
-
         app_list = apps if apps is not None else all_apps()
         self.apps: dict[str, App] = {a.package: a for a in app_list}
         self.system = SystemApp()
@@ -431,13 +394,9 @@ class Phone:
 
     # outputs -----------------------------------------------------------------------------------------------
     def screenshot(self) -> bytes:
-        from openmobile_core.sim.render import render_png
-
         return render_png(self.frame(), self.now())
 
     def hierarchy(self) -> str:
-        from openmobile_core.sim.xmldump import dump
-
         return dump(self.frame())
 
 

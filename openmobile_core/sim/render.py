@@ -8,7 +8,7 @@ from datetime import datetime
 from PIL import Image, ImageDraw
 
 from openmobile_core.sim import theme as T
-from openmobile_core.sim.phone import Frame
+from openmobile_core.sim.records import Frame
 from openmobile_core.sim.views import View
 
 Color = tuple[int, int, int]

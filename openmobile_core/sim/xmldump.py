@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
-from openmobile_core.sim.phone import Frame
+from openmobile_core.sim.records import Frame
 from openmobile_core.sim.views import View
 
 _HEADER = "<?xml version='1.0' encoding='UTF-8' standalone='yes' ?>\n"

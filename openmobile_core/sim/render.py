@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import io
+from collections.abc import Callable
 from datetime import datetime
 
 from PIL import Image, ImageDraw
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.records import Frame
-from openmobile_core.sim.views import View
+from openmobile_core.sim.views import View, ViewKind
 
 Color = tuple[int, int, int]
 
@@ -163,181 +164,15 @@ class _Painter:
 
     # views ---------------------------------------------------------------------------------------
     def view(self, v: View, ox: int = 0, oy: int = 0) -> None:
-        p = self.pal
-        x1, y1, x2, y2 = v.full or v.rect
-        rect = (x1 - ox, y1 - oy, x2 - ox, y2 - oy)
-        k = v.kind
-        d = self.d
-        if k == "scroll":
-            vx1, vy1, vx2, vy2 = v.rect
-            sub = Image.new("RGB", (vx2 - vx1, vy2 - vy1), p["bg"])
-            inner = _Painter(sub, p)
-            for child in v.children:
-                inner.view(child, vx1, vy1)
-            self.img.paste(sub, (vx1 - ox, vy1 - oy))
+        """Draw ``v`` and its subtree; ``(ox, oy)`` is the origin of the image drawn into."""
+        container = _CONTAINERS.get(v.kind)
+        if container is not None:
+            container(self, v, ox, oy)
             return
-        if k == "appbar":
-            d.rectangle(rect, fill=p["bg"] if v.style.get("bg", T.BG) == T.BG else v.style["bg"])
-        elif k == "row":
-            if v.selected:
-                d.rectangle(rect, fill=p["surface"])
-            if v.style.get("divider"):
-                d.line(
-                    [(rect[0] + T.MARGIN, rect[3] - 1), (rect[2] - T.MARGIN, rect[3] - 1)],
-                    fill=p["divider"],
-                    width=2,
-                )
-        elif k == "divider":
-            d.rectangle(rect, fill=p["divider"])
-        elif k == "text":
-            color = v.style.get("color", T.TEXT)
-            color = {T.TEXT: p["text"], T.TEXT2: p["text2"], T.PRIMARY: p["primary"]}.get(color, color)
-            self.text(
-                rect,
-                v.text,
-                v.style.get("size", T.BODY),
-                color,
-                align=v.style.get("align", "left"),
-                bold=v.style.get("bold", False),
-            )
-        elif k == "icon":
-            self.icon(rect, v.style.get("icon", v.desc or "?"), p["text"])
-        elif k == "switch":
-            cy = (rect[1] + rect[3]) // 2
-            track = [rect[0] + 10, cy - 26, rect[2] - 10, cy + 26]
-            d.rounded_rectangle(track, radius=26, fill=p["primary"] if v.checked else p["off"])
-            tx = track[2] - 30 if v.checked else track[0] + 30
-            d.ellipse([tx - 34, cy - 34, tx + 34, cy + 34], fill=(255, 255, 255), outline=p["divider"])
-        elif k == "checkbox":
-            cx, cy = (rect[0] + rect[2]) // 2, (rect[1] + rect[3]) // 2
-            box = [cx - 30, cy - 30, cx + 30, cy + 30]
-            if v.checked:
-                d.rounded_rectangle(box, radius=6, fill=p["primary"])
-                d.line([(cx - 18, cy), (cx - 5, cy + 14), (cx + 20, cy - 14)], fill=p["on_primary"], width=7)
-            else:
-                d.rounded_rectangle(box, radius=6, outline=p["text2"], width=5)
-        elif k == "field":
-            focused = v.focused
-            d.rounded_rectangle(
-                rect, radius=14, outline=p["primary"] if focused else p["text2"], width=5 if focused else 3
-            )
-            label = v.style.get("label", "")
-            if label:
-                lw = T.text_width(label, T.TINY) + 20
-                d.rectangle([rect[0] + 30, rect[1] - 20, rect[0] + 30 + lw, rect[1] + 20], fill=p["bg"])
-                self.text(
-                    (rect[0] + 40, rect[1] - 22, rect[0] + 40 + lw, rect[1] + 22),
-                    label,
-                    T.TINY,
-                    p["primary"] if focused else p["text2"],
-                )
-            shown = "*" * len(v.text) if v.password else v.text
-            inner = (rect[0] + 36, rect[1] + 8, rect[2] - 36, rect[3] - 8)
-            if shown:
-                self.text(
-                    inner, shown, T.BODY, p["text"], valign="top" if v.style.get("multiline") else "center"
-                )
-            elif not focused:
-                self.text(inner, v.hint, T.BODY, p["text2"])
-            if focused:
-                last = shown.split("\n")[-1] if shown else ""
-                cx = inner[0] + min(
-                    int(T.font(T.BODY).getlength(_fit(last, T.BODY, inner[2] - inner[0]))) + 4,
-                    inner[2] - inner[0],
-                )
-                cy = (inner[1] + inner[3]) // 2 if not v.style.get("multiline") else inner[1] + 34
-                d.line([(cx, cy - 28), (cx, cy + 28)], fill=p["primary"], width=4)
-        elif k == "button":
-            variant = v.style.get("variant", "filled")
-            if variant == "filled":
-                d.rounded_rectangle(
-                    rect, radius=(rect[3] - rect[1]) // 2, fill=p["primary"] if v.enabled else p["off"]
-                )
-                self.text(rect, v.text, T.BODY, p["on_primary"], align="center", bold=True)
-            elif variant == "outlined":
-                d.rounded_rectangle(rect, radius=(rect[3] - rect[1]) // 2, outline=p["primary"], width=4)
-                self.text(rect, v.text, T.BODY, p["primary"], align="center", bold=True)
-            else:
-                self.text(rect, v.text, T.SMALL, p["primary"], align="center", bold=True)
-        elif k == "tab":
-            self.text(
-                rect,
-                v.text,
-                T.SMALL,
-                p["primary"] if v.selected else p["text2"],
-                align="center",
-                bold=v.selected,
-            )
-            if v.selected:
-                d.rectangle([rect[0] + 40, rect[3] - 10, rect[2] - 40, rect[3]], fill=p["primary"])
-        elif k == "chip":
-            fill = p["primary"] if v.checked else p["bg"]
-            d.rounded_rectangle(rect, radius=(rect[3] - rect[1]) // 2, fill=fill, outline=p["text2"], width=3)
-            self.text(rect, v.text, T.SMALL, p["on_primary"] if v.checked else p["text"], align="center")
-        elif k == "picker":
-            d.line([(rect[0] + 40, rect[1] + 140), (rect[2] - 40, rect[1] + 140)], fill=p["primary"], width=3)
-            d.line([(rect[0] + 40, rect[1] + 280), (rect[2] - 40, rect[1] + 280)], fill=p["primary"], width=3)
-        elif k == "picker_item":
-            self.text(
-                rect,
-                v.text,
-                T.TITLE + 8 if v.selected else T.BODY,
-                p["text"] if v.selected else p["text2"],
-                align="center",
-                bold=v.selected,
-            )
-        elif k == "fab":
-            d.rounded_rectangle(rect, radius=44, fill=p["primary"])
-            self.icon(rect, v.style.get("icon", "plus"), p["on_primary"])
-        elif k == "scrim":
-            self.img.paste(Image.eval(self.img, lambda c: int(c * 0.45)))
-            self.d = d = ImageDraw.Draw(self.img)
-        elif k == "dialog":
-            d.rounded_rectangle(rect, radius=36, fill=p["card"])
-        elif k == "menu":
-            d.rounded_rectangle(
-                [rect[0] + 6, rect[1] + 8, rect[2] + 6, rect[3] + 8], radius=16, fill=p["divider"]
-            )
-            d.rounded_rectangle(rect, radius=16, fill=p["card"])
-        elif k in ("menuitem", "radio"):
-            pad = 56
-            if k == "radio":
-                cy = (rect[1] + rect[3]) // 2
-                cx = rect[0] + pad + 24
-                d.ellipse(
-                    [cx - 24, cy - 24, cx + 24, cy + 24],
-                    outline=p["primary"] if v.checked else p["text2"],
-                    width=5,
-                )
-                if v.checked:
-                    d.ellipse([cx - 12, cy - 12, cx + 12, cy + 12], fill=p["primary"])
-                pad += 80
-            self.text((rect[0] + pad, rect[1], rect[2] - 40, rect[3]), v.text, T.BODY, p["text"])
-        elif k == "appicon":
-            cx = (rect[0] + rect[2]) // 2
-            color = v.style.get("color", T.PRIMARY)
-            d.rounded_rectangle([cx - 80, rect[1] + 20, cx + 80, rect[1] + 180], radius=48, fill=color)
-            self.text(
-                (cx - 80, rect[1] + 20, cx + 80, rect[1] + 180),
-                v.text[:1],
-                T.TITLE + 20,
-                (255, 255, 255),
-                align="center",
-                bold=True,
-            )
-            self.text((rect[0], rect[1] + 190, rect[2], rect[3]), v.text, T.TINY, p["text"], align="center")
-        elif k == "keyboard":
-            self.keyboard(rect)
-        elif k == "card":
-            d.rounded_rectangle(rect, radius=28, fill=p["surface"])
-        elif k == "cell":
-            if v.selected:
-                cx, cy = (rect[0] + rect[2]) // 2, (rect[1] + rect[3]) // 2
-                d.ellipse([cx - 52, cy - 52, cx + 52, cy + 52], fill=p["primary"])
-            self.text(rect, v.text, T.SMALL, p["on_primary"] if v.selected else p["text"], align="center")
-            if v.style.get("dot"):
-                cx = (rect[0] + rect[2]) // 2
-                d.ellipse([cx - 8, rect[3] - 26, cx + 8, rect[3] - 10], fill=p["primary"])
+        draw = _DRAW.get(v.kind)
+        if draw is not None:
+            x1, y1, x2, y2 = v.full or v.rect
+            draw(self, v, (x1 - ox, y1 - oy, x2 - ox, y2 - oy))
         for child in v.children:
             self.view(child, ox, oy)
 
@@ -370,6 +205,262 @@ def _fit(text: str, size: int, width: int) -> str:
     while text and f.getlength(text + "…") > width:
         text = text[:-1]
     return text + "…"
+
+
+# One drawer per view kind: ``(painter, view, rect in image coordinates)``. Kinds absent from both
+# tables (``root``, ``content``, ``group``, ``popup_layer``) are plain containers: only their children
+# are drawn.
+Rect = tuple[int, int, int, int]
+
+
+def _scroll(pt: _Painter, v: View, ox: int, oy: int) -> None:
+    # A scrolled list draws its children into its own clipped image.
+    vx1, vy1, vx2, vy2 = v.rect
+    sub = Image.new("RGB", (vx2 - vx1, vy2 - vy1), pt.pal["bg"])
+    inner = _Painter(sub, pt.pal)
+    for child in v.children:
+        inner.view(child, vx1, vy1)
+    pt.img.paste(sub, (vx1 - ox, vy1 - oy))
+
+
+def _appbar(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.d.rectangle(rect, fill=pt.pal["bg"] if v.style.get("bg", T.BG) == T.BG else v.style["bg"])
+
+
+def _row(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    if v.selected:
+        d.rectangle(rect, fill=p["surface"])
+    if v.style.get("divider"):
+        d.line(
+            [(rect[0] + T.MARGIN, rect[3] - 1), (rect[2] - T.MARGIN, rect[3] - 1)],
+            fill=p["divider"],
+            width=2,
+        )
+
+
+def _divider(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.d.rectangle(rect, fill=pt.pal["divider"])
+
+
+def _text(pt: _Painter, v: View, rect: Rect) -> None:
+    p = pt.pal
+    color = v.style.get("color", T.TEXT)
+    color = {T.TEXT: p["text"], T.TEXT2: p["text2"], T.PRIMARY: p["primary"]}.get(color, color)
+    pt.text(
+        rect,
+        v.text,
+        v.style.get("size", T.BODY),
+        color,
+        align=v.style.get("align", "left"),
+        bold=v.style.get("bold", False),
+    )
+
+
+def _icon(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.icon(rect, v.style.get("icon", v.desc or "?"), pt.pal["text"])
+
+
+def _switch(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    cy = (rect[1] + rect[3]) // 2
+    track = [rect[0] + 10, cy - 26, rect[2] - 10, cy + 26]
+    d.rounded_rectangle(track, radius=26, fill=p["primary"] if v.checked else p["off"])
+    tx = track[2] - 30 if v.checked else track[0] + 30
+    d.ellipse([tx - 34, cy - 34, tx + 34, cy + 34], fill=(255, 255, 255), outline=p["divider"])
+
+
+def _checkbox(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    cx, cy = (rect[0] + rect[2]) // 2, (rect[1] + rect[3]) // 2
+    box = [cx - 30, cy - 30, cx + 30, cy + 30]
+    if v.checked:
+        d.rounded_rectangle(box, radius=6, fill=p["primary"])
+        d.line([(cx - 18, cy), (cx - 5, cy + 14), (cx + 20, cy - 14)], fill=p["on_primary"], width=7)
+    else:
+        d.rounded_rectangle(box, radius=6, outline=p["text2"], width=5)
+
+
+def _field(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    focused = v.focused
+    d.rounded_rectangle(
+        rect, radius=14, outline=p["primary"] if focused else p["text2"], width=5 if focused else 3
+    )
+    label = v.style.get("label", "")
+    if label:
+        lw = T.text_width(label, T.TINY) + 20
+        d.rectangle([rect[0] + 30, rect[1] - 20, rect[0] + 30 + lw, rect[1] + 20], fill=p["bg"])
+        pt.text(
+            (rect[0] + 40, rect[1] - 22, rect[0] + 40 + lw, rect[1] + 22),
+            label,
+            T.TINY,
+            p["primary"] if focused else p["text2"],
+        )
+    shown = "*" * len(v.text) if v.password else v.text
+    inner = (rect[0] + 36, rect[1] + 8, rect[2] - 36, rect[3] - 8)
+    if shown:
+        pt.text(inner, shown, T.BODY, p["text"], valign="top" if v.style.get("multiline") else "center")
+    elif not focused:
+        pt.text(inner, v.hint, T.BODY, p["text2"])
+    if focused:
+        last = shown.split("\n")[-1] if shown else ""
+        cx = inner[0] + min(
+            int(T.font(T.BODY).getlength(_fit(last, T.BODY, inner[2] - inner[0]))) + 4,
+            inner[2] - inner[0],
+        )
+        cy = (inner[1] + inner[3]) // 2 if not v.style.get("multiline") else inner[1] + 34
+        d.line([(cx, cy - 28), (cx, cy + 28)], fill=p["primary"], width=4)
+
+
+def _button(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    variant = v.style.get("variant", "filled")
+    if variant == "filled":
+        d.rounded_rectangle(
+            rect, radius=(rect[3] - rect[1]) // 2, fill=p["primary"] if v.enabled else p["off"]
+        )
+        pt.text(rect, v.text, T.BODY, p["on_primary"], align="center", bold=True)
+    elif variant == "outlined":
+        d.rounded_rectangle(rect, radius=(rect[3] - rect[1]) // 2, outline=p["primary"], width=4)
+        pt.text(rect, v.text, T.BODY, p["primary"], align="center", bold=True)
+    else:
+        pt.text(rect, v.text, T.SMALL, p["primary"], align="center", bold=True)
+
+
+def _tab(pt: _Painter, v: View, rect: Rect) -> None:
+    p = pt.pal
+    pt.text(
+        rect, v.text, T.SMALL, p["primary"] if v.selected else p["text2"], align="center", bold=v.selected
+    )
+    if v.selected:
+        pt.d.rectangle([rect[0] + 40, rect[3] - 10, rect[2] - 40, rect[3]], fill=p["primary"])
+
+
+def _chip(pt: _Painter, v: View, rect: Rect) -> None:
+    p = pt.pal
+    fill = p["primary"] if v.checked else p["bg"]
+    pt.d.rounded_rectangle(rect, radius=(rect[3] - rect[1]) // 2, fill=fill, outline=p["text2"], width=3)
+    pt.text(rect, v.text, T.SMALL, p["on_primary"] if v.checked else p["text"], align="center")
+
+
+def _picker(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    d.line([(rect[0] + 40, rect[1] + 140), (rect[2] - 40, rect[1] + 140)], fill=p["primary"], width=3)
+    d.line([(rect[0] + 40, rect[1] + 280), (rect[2] - 40, rect[1] + 280)], fill=p["primary"], width=3)
+
+
+def _picker_item(pt: _Painter, v: View, rect: Rect) -> None:
+    p = pt.pal
+    pt.text(
+        rect,
+        v.text,
+        T.TITLE + 8 if v.selected else T.BODY,
+        p["text"] if v.selected else p["text2"],
+        align="center",
+        bold=v.selected,
+    )
+
+
+def _fab(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.d.rounded_rectangle(rect, radius=44, fill=pt.pal["primary"])
+    pt.icon(rect, v.style.get("icon", "plus"), pt.pal["on_primary"])
+
+
+def _scrim(pt: _Painter, v: View, rect: Rect) -> None:
+    # Dims everything drawn so far; later views draw on the dimmed image.
+    pt.img.paste(Image.eval(pt.img, lambda c: int(c * 0.45)))
+    pt.d = ImageDraw.Draw(pt.img)
+
+
+def _dialog(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.d.rounded_rectangle(rect, radius=36, fill=pt.pal["card"])
+
+
+def _menu(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    d.rounded_rectangle([rect[0] + 6, rect[1] + 8, rect[2] + 6, rect[3] + 8], radius=16, fill=p["divider"])
+    d.rounded_rectangle(rect, radius=16, fill=p["card"])
+
+
+def _menuitem(pt: _Painter, v: View, rect: Rect, pad: int = 56) -> None:
+    pt.text((rect[0] + pad, rect[1], rect[2] - 40, rect[3]), v.text, T.BODY, pt.pal["text"])
+
+
+def _radio(pt: _Painter, v: View, rect: Rect) -> None:
+    p = pt.pal
+    pad = 56
+    cy = (rect[1] + rect[3]) // 2
+    cx = rect[0] + pad + 24
+    pt.d.ellipse(
+        [cx - 24, cy - 24, cx + 24, cy + 24], outline=p["primary"] if v.checked else p["text2"], width=5
+    )
+    if v.checked:
+        pt.d.ellipse([cx - 12, cy - 12, cx + 12, cy + 12], fill=p["primary"])
+    _menuitem(pt, v, rect, pad + 80)
+
+
+def _appicon(pt: _Painter, v: View, rect: Rect) -> None:
+    cx = (rect[0] + rect[2]) // 2
+    color = v.style.get("color", T.PRIMARY)
+    pt.d.rounded_rectangle([cx - 80, rect[1] + 20, cx + 80, rect[1] + 180], radius=48, fill=color)
+    pt.text(
+        (cx - 80, rect[1] + 20, cx + 80, rect[1] + 180),
+        v.text[:1],
+        T.TITLE + 20,
+        (255, 255, 255),
+        align="center",
+        bold=True,
+    )
+    pt.text((rect[0], rect[1] + 190, rect[2], rect[3]), v.text, T.TINY, pt.pal["text"], align="center")
+
+
+def _keyboard(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.keyboard(rect)
+
+
+def _card(pt: _Painter, v: View, rect: Rect) -> None:
+    pt.d.rounded_rectangle(rect, radius=28, fill=pt.pal["surface"])
+
+
+def _cell(pt: _Painter, v: View, rect: Rect) -> None:
+    p, d = pt.pal, pt.d
+    if v.selected:
+        cx, cy = (rect[0] + rect[2]) // 2, (rect[1] + rect[3]) // 2
+        d.ellipse([cx - 52, cy - 52, cx + 52, cy + 52], fill=p["primary"])
+    pt.text(rect, v.text, T.SMALL, p["on_primary"] if v.selected else p["text"], align="center")
+    if v.style.get("dot"):
+        cx = (rect[0] + rect[2]) // 2
+        d.ellipse([cx - 8, rect[3] - 26, cx + 8, rect[3] - 10], fill=p["primary"])
+
+
+_DRAW: dict[ViewKind, Callable[[_Painter, View, Rect], None]] = {
+    "appbar": _appbar,
+    "row": _row,
+    "divider": _divider,
+    "text": _text,
+    "icon": _icon,
+    "switch": _switch,
+    "checkbox": _checkbox,
+    "field": _field,
+    "button": _button,
+    "tab": _tab,
+    "chip": _chip,
+    "picker": _picker,
+    "picker_item": _picker_item,
+    "fab": _fab,
+    "scrim": _scrim,
+    "dialog": _dialog,
+    "menu": _menu,
+    "menuitem": _menuitem,
+    "radio": _radio,
+    "appicon": _appicon,
+    "keyboard": _keyboard,
+    "card": _card,
+    "cell": _cell,
+}
+# Kinds that draw their own children (into a clipped sub-image).
+_CONTAINERS: dict[ViewKind, Callable[[_Painter, View, int, int], None]] = {"scroll": _scroll}
 
 
 def status_bar(painter: _Painter, now: datetime, wifi: bool, battery: int) -> None:

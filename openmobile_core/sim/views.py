@@ -10,9 +10,42 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal, get_args
 
 from openmobile_core.sim import theme as T
+
+# How a node is drawn (``sim.render``) and whether it is a window of its own (``sim.xmldump``).
+ViewKind = Literal[
+    "root",
+    "content",
+    "group",
+    "appbar",
+    "text",
+    "icon",
+    "row",
+    "divider",
+    "switch",
+    "checkbox",
+    "field",
+    "button",
+    "tab",
+    "chip",
+    "picker",
+    "picker_item",
+    "scroll",
+    "fab",
+    "card",
+    "cell",
+    "appicon",
+    "dialog",
+    "menu",
+    "menuitem",
+    "radio",
+    "scrim",
+    "popup_layer",
+    "keyboard",
+]
+VIEW_KINDS: frozenset[str] = frozenset(get_args(ViewKind))
 
 Handler = Callable[[], None]
 ScrollHandler = Callable[[int], None]
@@ -22,7 +55,7 @@ ScrollHandler = Callable[[int], None]
 class View:
     """One on-screen node. ``kind`` picks how it is drawn; ``cls`` is its Android class."""
 
-    kind: str
+    kind: ViewKind
     cls: str
     rect: tuple[int, int, int, int]
     text: str = ""
@@ -46,6 +79,10 @@ class View:
     full: tuple[int, int, int, int] | None = None  # drawn rect before clipping (set by the phone)
     style: dict[str, Any] = field(default_factory=dict)
     children: list[View] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if self.kind not in VIEW_KINDS:
+            raise ValueError(f"unknown view kind {self.kind!r}; the kinds are {sorted(VIEW_KINDS)}")
 
     def walk(self) -> Iterator[View]:
         yield self

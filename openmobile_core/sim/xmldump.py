@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from xml.sax.saxutils import quoteattr
 
 from openmobile_core.sim.records import Frame
-from openmobile_core.sim.views import View
+from openmobile_core.sim.views import View, ViewKind
 
 _HEADER = "<?xml version='1.0' encoding='UTF-8' standalone='yes' ?>\n"
 
@@ -37,15 +38,24 @@ def _node(view: View, index: int, package: str, depth: int, out: list[str]) -> N
     out.append(f"{pad}</node>")
 
 
+def _children(root: View) -> list[View]:
+    return root.children
+
+
+# A window root of these kinds is drawn but is no accessibility node: the window's nodes are its
+# children (a dialog's card, a popup menu). Every other root is the window's one node.
+_WINDOW_NODES: dict[ViewKind, Callable[[View], list[View]]] = {
+    "scrim": _children,
+    "popup_layer": _children,
+}
+
+
 def dump(frame: Frame) -> str:
     out = [_HEADER + '<hierarchy rotation="0">']
     for i, layer in enumerate(frame.layers):
         root = layer.root
-        if root.kind in ("scrim", "popup_layer"):
-            # A dialog window's root is its card; the scrim is drawn, not an accessibility node.
-            for child in root.children:
-                _node(child, i, layer.package, 1, out)
-        else:
-            _node(root, i, layer.package, 1, out)
+        nodes = _WINDOW_NODES.get(root.kind, lambda r: [r])(root)
+        for node in nodes:
+            _node(node, i, layer.package, 1, out)
     out.append("</hierarchy>")
     return "\n".join(out)

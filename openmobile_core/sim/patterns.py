@@ -1,4 +1,6 @@
-"""Screen patterns the apps share: confirm, choice, text, search and menu screens, switches, pickers."""
+"""Screen patterns the apps share: confirm, choice, text, search and menu screens, switches, pickers.
+
+Over 400 lines on purpose: one place where an app's author finds every shared screen shape."""
 
 from __future__ import annotations
 
@@ -202,6 +204,67 @@ def text_dialog(
             fields=[spec],
             buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", submit, c.f(ok_id))],
         )
+
+
+def rename_dialog(app: App, id: str, *, title: str, attr: str, field: str, ok: str, cancel: str) -> None:
+    """A text dialog renaming the state's ``attr`` (prefilled; a blank name keeps the old one);
+    ``field``, ``ok`` and ``cancel`` describe its field and buttons."""
+
+    def rename(c: Ctx, text: str) -> bool:
+        if text.strip():
+            setattr(c.state, attr, text.strip())
+        return True
+
+    text_dialog(
+        app,
+        id,
+        title=title,
+        field=("field", title, field),
+        ok=ok,
+        cancel=cancel,
+        on_ok=rename,
+        value=lambda c: getattr(c.state, attr),
+    )
+
+
+def toggle_page(
+    c: Ctx, title: str, attr: str, off: str, *, on_turned_on: Callable[[Any], None] | None = None
+) -> bool:
+    """The top of a page about one radio or feature: the app bar and the "Use {title}" switch for the
+    boolean ``attr`` (functionality ``toggle``; ``on_turned_on`` gets the state when it turns on).
+    While it is off the page shows ``off`` and this returns False."""
+    s = c.state
+
+    def toggle() -> None:
+        setattr(s, attr, not getattr(s, attr))
+        if getattr(s, attr) and on_turned_on is not None:
+            on_turned_on(s)
+
+    c.ui.app_bar(title, back=c.back())
+    c.ui.switch_row(f"Use {title}", getattr(s, attr), toggle, func=c.f("toggle"))
+    if not getattr(s, attr):
+        c.ui.empty(off)
+        return False
+    return True
+
+
+def picker_page(
+    c: Ctx,
+    title: str,
+    rid: str,
+    values: list[str],
+    index: int,
+    on_change: Callable[[int], None],
+    *,
+    label: str,
+    caption: str = "",
+) -> None:
+    """A page with one wheel (functionality ``picker``) and a Done button (``done``) that closes it."""
+    c.ui.app_bar(title, back=c.back())
+    if caption:
+        c.ui.text(caption, color=(96, 98, 108))
+    c.ui.picker(rid, values, index, on_change, label=label, func=c.f("picker"))
+    c.ui.button("Done", c.back(), func=c.f("done"))
 
 
 def search_screen(

@@ -9,7 +9,7 @@ import pytest
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.apps.clock import ClockApp
-from openmobile_core.sim.apps.clock_data import DAYS
+from openmobile_core.sim.apps.clock.state import DAYS
 from openmobile_core.sim.catalog import template_ids
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import Phone

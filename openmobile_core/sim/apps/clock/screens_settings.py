@@ -1,97 +1,16 @@
-"""Clock's secondary screens: the add-city search, world-clock removal, the overflow menu, feedback
-and the settings page with its choice dialogs and alarm-volume picker (registered on ``ClockApp``)."""
+"""Clock's menu and settings screens: the overflow menu, feedback, the settings page with its choice
+dialogs, and the alarm-volume wheel."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
+import openmobile_core.sim.apps.clock.state as D
 from openmobile_core.sim import theme as T
-from openmobile_core.sim.app import Ctx
-from openmobile_core.sim.apps import clock_data as D
-from openmobile_core.sim.apps.clock_data import ClockState
-from openmobile_core.sim.patterns import (
-    choice_dialog,
-    confirm_dialog,
-    menu_screen,
-    opens,
-    search_screen,
-    switch,
-)
-
-if TYPE_CHECKING:
-    from openmobile_core.sim.apps.clock import ClockApp
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps.clock.state import ClockState
+from openmobile_core.sim.patterns import choice_dialog, menu_screen, opens, switch
 
 
-def _city_hits(c: Ctx) -> list[tuple[str, str, int]]:
-    s: ClockState = c.state
-    q = c.form("query").strip().lower()
-    return [
-        city
-        for city in D.CITIES
-        if city[0] not in s.cities and (not q or q in city[0].lower() or q in city[1].lower())
-    ]
-
-
-def _city_row(c: Ctx, city: tuple[str, str, int]) -> None:
-    s: ClockState = c.state
-    name, country, offset = city
-
-    def add() -> None:
-        if name not in s.cities:
-            s.cities.append(name)
-        c.pop()
-
-    there = D.city_time(c.now(), s.device_city, name)
-    c.ui.row(
-        name,
-        f"{country} · {D.fmt_offset(offset)}",
-        on_click=add,
-        func=c.f("result"),
-        rid="city_result",
-        meta=D.fmt_time(there.hour, there.minute, s.use_24h),
-    )
-
-
-def _remove_city(c: Ctx) -> None:
-    city = c.arg("city", "")
-    if city in c.state.cities:
-        c.state.cities.remove(city)
-
-
-def register_other(app: ClockApp) -> None:
-    search_screen(
-        app,
-        "city_search",
-        title="Add city",
-        funcs=[
-            ("query", "Search field", "Type a city or country to filter the list"),
-            ("result", "City", "Add this city's world clock", "data"),
-            ("clear", "Clear", "Clear the search text"),
-        ],
-        state_key=lambda c: "query" if c.form("query").strip() else "",
-        bar_title="Add city",
-        clear="Clear query",
-        label="Search",
-        hint="Search for a city",
-        hits=_city_hits,
-        row=_city_row,
-        no_hits="No matching cities",
-        list_rid="city_results",
-    )
-    confirm_dialog(
-        app,
-        "city_remove",
-        title="Remove world clock",
-        confirm_id="remove",
-        confirm_label="Remove",
-        confirm="Remove this city's world clock",
-        cancel="Keep the world clock",
-        subject=("which", "City", "The time difference of the city about to be removed"),
-        heading=lambda c: f"Remove {c.arg('city', '')}?",
-        message=lambda c: D.city_summary(c.now(), c.state.device_city, c.arg("city", "")),
-        on_confirm=_remove_city,
-    )
-
+def overflow(app: App) -> None:
     menu_screen(
         app,
         "overflow",
@@ -102,6 +21,8 @@ def register_other(app: ClockApp) -> None:
         ],
     )
 
+
+def feedback(app: App) -> None:
     @app.screen(
         "feedback",
         title="Send feedback",
@@ -112,7 +33,7 @@ def register_other(app: ClockApp) -> None:
             ("send", "Send", "Send the feedback"),
         ],
     )
-    def feedback(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ClockState = c.state
 
         def send() -> None:
@@ -138,6 +59,8 @@ def register_other(app: ClockApp) -> None:
         )
         c.ui.button("Send", send, func=c.f("send"), rid="send", enabled=bool(c.form("feedback").strip()))
 
+
+def settings(app: App) -> None:
     @app.screen(
         "settings",
         title="Settings",
@@ -154,7 +77,7 @@ def register_other(app: ClockApp) -> None:
             ("gradual", "Gradually increase volume", "Make alarms start quietly and get louder"),
         ],
     )
-    def settings(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ClockState = c.state
         c.ui.app_bar("Settings", back=c.back())
         with c.ui.scroll("settings_list"):
@@ -187,9 +110,14 @@ def register_other(app: ClockApp) -> None:
             )
             switch(c, "Gradually increase volume", "gradual", "gradual")
 
+
+def clock_style(app: App) -> None:
     choice_dialog(
         app, "clock_style", title="Style", options=D.STYLES, attr="style", what="the clock face style"
     )
+
+
+def home_tz(app: App) -> None:
     choice_dialog(
         app,
         "home_tz",
@@ -198,6 +126,9 @@ def register_other(app: ClockApp) -> None:
         attr="home_city",
         what="the home time zone",
     )
+
+
+def snooze(app: App) -> None:
     choice_dialog(
         app,
         "snooze",
@@ -207,6 +138,8 @@ def register_other(app: ClockApp) -> None:
         what="the snooze length",
     )
 
+
+def alarm_volume(app: App) -> None:
     @app.screen(
         "alarm_volume",
         title="Alarm volume",
@@ -217,7 +150,7 @@ def register_other(app: ClockApp) -> None:
             ("cancel", "Cancel", "Restore the previous alarm volume and go back"),
         ],
     )
-    def alarm_volume(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ClockState = c.state
         if c.arg("orig") is None:
             c.set_arg("orig", s.alarm_volume)

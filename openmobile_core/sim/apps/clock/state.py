@@ -1,4 +1,4 @@
-"""Clock's typed state, seed data and time arithmetic (kept apart from the screens in ``clock.py``).
+"""Clock's typed state, its fixed choices (cities, sounds, styles) and the time arithmetic on it.
 
 Every time shown is derived from the phone's simulated clock (``Ctx.now()``): world clocks add a
 fixed UTC offset, the timer and the stopwatch keep the simulated instant they were started at.
@@ -6,7 +6,6 @@ fixed UTC offset, the timer and the stopwatch keep the simulated instant they we
 
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
@@ -81,22 +80,6 @@ STYLES = ["Analog", "Digital"]
 SNOOZE_MINUTES = [1, 5, 10, 15, 20, 25, 30]
 TABS = ["alarm", "clock", "timer", "stopwatch"]
 TAB_LABELS = ["Alarm", "Clock", "Timer", "Stopwatch"]
-LABELS = [
-    "Wake up",
-    "Gym",
-    "Take medicine",
-    "Pick up kids",
-    "Team standup",
-    "Walk the dog",
-    "Water plants",
-    "Lunch",
-    "Bedtime",
-    "Call mom",
-    "Yoga",
-    "Leave for work",
-    "Trash day",
-    "Piano practice",
-]
 
 
 @dataclass
@@ -136,41 +119,6 @@ class ClockState:
     sw_since: datetime | None = None  # simulated instant the stopwatch started (None = stopped)
     laps: list[int] = field(default_factory=list)  # elapsed seconds at each lap
     feedback: list[str] = field(default_factory=list)
-
-
-def initial_state(rng: random.Random, now: datetime) -> ClockState:
-    slots = [(h, m) for h in range(5, 23) for m in range(0, 60, 5)]
-    times = sorted(rng.sample(slots, rng.randint(14, 18)))
-    patterns = [[0, 1, 2, 3, 4], [5, 6], list(range(7)), [], []]
-    alarms = []
-    for i, (h, m) in enumerate(times):
-        days = rng.choice(patterns) if rng.random() < 0.8 else sorted(rng.sample(range(7), rng.randint(1, 4)))
-        alarms.append(
-            Alarm(
-                id=i + 1,
-                hour=h,
-                minute=m,
-                days=list(days),
-                label=rng.choice(LABELS) if rng.random() < 0.6 else "",
-                enabled=rng.random() < 0.55,
-                vibrate=rng.random() < 0.7,
-                sound=rng.choice(SOUNDS[1:]),
-            )
-        )
-    device = rng.choice(["New York", "Chicago", "Los Angeles", "London", "Paris"])
-    others = [c[0] for c in CITIES if c[0] != device]
-    return ClockState(
-        alarms=alarms,
-        cities=rng.sample(others, rng.randint(4, 6)),
-        device_city=device,
-        home_city=device,
-        next_id=len(alarms) + 1,
-        style=rng.choice(["Digital", "Digital", "Analog"]),
-        use_24h=rng.random() < 0.25,
-        snooze=rng.choice([5, 10, 10, 15]),
-        alarm_volume=rng.randint(4, 9),
-        timer_m=rng.choice([1, 3, 5, 10, 15]),
-    )
 
 
 # formatting -------------------------------------------------------------------------------------

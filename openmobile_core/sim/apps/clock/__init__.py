@@ -1,0 +1,55 @@
+"""Clock (``com.google.android.deskclock``): alarms, world clocks, timer, stopwatch and settings.
+
+``state`` holds the records, choices and time arithmetic, ``seed`` the initial data, ``screens_*``
+one function per screen, ``checks`` the checkers. Every time shown comes from the phone's simulated
+clock.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from datetime import datetime
+
+from openmobile_core.sim.app import App
+from openmobile_core.sim.apps.clock import screens_alarms, screens_cities, screens_settings, screens_tabs
+from openmobile_core.sim.apps.clock.checks import CHECKERS
+from openmobile_core.sim.apps.clock.seed import seed_state
+from openmobile_core.sim.apps.clock.state import ClockState
+
+__all__ = ["ClockApp", "ClockState"]
+
+
+class ClockApp(App):
+    package = "com.google.android.deskclock"
+    key = "clock"
+    label = "Clock"
+    launch_screen = "main"
+    main_activity = "com.android.deskclock.DeskClock"
+    icon_color = (66, 133, 244)
+
+    def initial_state(self, rng: random.Random, now: datetime) -> ClockState:
+        return seed_state(rng, now)
+
+    def register(self) -> None:
+        for screen in (
+            screens_tabs.main,
+            screens_alarms.alarm,
+            screens_alarms.time_picker,
+            screens_alarms.alarm_delete,
+            screens_alarms.alarm_label,
+            screens_alarms.alarm_sound,
+            screens_cities.city_search,
+            screens_cities.city_remove,
+            screens_settings.overflow,
+            screens_settings.feedback,
+            screens_settings.settings,
+            screens_settings.clock_style,
+            screens_settings.home_tz,
+            screens_settings.snooze,
+            screens_settings.alarm_volume,
+        ):
+            screen(self)
+
+    def checkers(self) -> dict[str, Callable[..., bool]]:
+        return dict(CHECKERS)

@@ -9,7 +9,7 @@ import pytest
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.apps.contacts import ContactsApp
-from openmobile_core.sim.apps.contacts_data import digits, full_name
+from openmobile_core.sim.apps.contacts.state import digits, full_name
 from openmobile_core.sim.catalog import template_ids
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import Phone

@@ -1,34 +1,19 @@
 """Contacts' create/edit form, the labels page with its choice and create dialogs, and the settings
-page with its sort and name-format dialogs (registered on ``ContactsApp``)."""
+page with its sort and name-format dialogs."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
+import openmobile_core.sim.apps.contacts.state as D
 from openmobile_core.sim import theme as T
-from openmobile_core.sim.app import Ctx
-from openmobile_core.sim.apps import contacts_data as D
-from openmobile_core.sim.apps.contacts_data import Contact, ContactsState
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
+from openmobile_core.sim.apps.contacts.widgets import contact_row
 from openmobile_core.sim.patterns import choice_dialog, switch, text_dialog
 
-if TYPE_CHECKING:
-    from openmobile_core.sim.apps.contacts import ContactsApp
 
-
-def contact_row(c: Ctx, x: Contact, subtitle: str, func: str, *, rid: str, icon: str = "person") -> None:
-    """A row for the contact ``x`` (named in the chosen name format) that opens its details."""
-    c.ui.row(
-        D.display_name(x, c.state.name_format),
-        subtitle,
-        on_click=c.go("detail", cid=x.id),
-        func=c.f(func),
-        rid=rid,
-        icon=icon,
-    )
-
-
-def register_forms(app: ContactsApp) -> None:
+def edit(app: App) -> None:
     @app.screen(
         "edit",
         title="Edit contact",
@@ -47,7 +32,7 @@ def register_forms(app: ContactsApp) -> None:
         ],
         state_key=lambda c: "" if c.arg("cid") is not None else "create",
     )
-    def edit(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))
         editing = c.arg("cid") is not None
@@ -97,6 +82,8 @@ def register_forms(app: ContactsApp) -> None:
             )
             c.ui.buttons([("Save", save, c.f("save")), ("Cancel", c.back(), c.f("cancel"))])
 
+
+def labels(app: App) -> None:
     @app.screen(
         "labels",
         title="Labels",
@@ -107,7 +94,7 @@ def register_forms(app: ContactsApp) -> None:
             ("create", "Create label", "Create a new label"),
         ],
     )
-    def labels(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ContactsState = c.state
         c.ui.app_bar(
             "Labels", back=c.back(), actions=(("plus", "Create label", c.go("label_create"), c.f("create")),)
@@ -125,6 +112,8 @@ def register_forms(app: ContactsApp) -> None:
                     contact_row(c, x, x.phone, "member", rid="member_row")
             c.ui.row("Create label", on_click=c.go("label_create"), func=c.f("create"), icon="plus")
 
+
+def label_choice(app: App) -> None:
     @app.screen(
         "label_choice",
         title="Choose label",
@@ -136,7 +125,7 @@ def register_forms(app: ContactsApp) -> None:
             ("cancel", "Cancel", "Keep the current label"),
         ],
     )
-    def label_choice(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))
         options = ["", *s.labels][:10]
@@ -160,6 +149,8 @@ def register_forms(app: ContactsApp) -> None:
             ],
         )
 
+
+def label_create(app: App) -> None:
     text_dialog(
         app,
         "label_create",
@@ -170,6 +161,8 @@ def register_forms(app: ContactsApp) -> None:
         on_ok=_create_label,
     )
 
+
+def settings(app: App) -> None:
     @app.screen(
         "settings",
         title="Settings",
@@ -183,7 +176,7 @@ def register_forms(app: ContactsApp) -> None:
             ("about", "About Contacts", "The app version", "data"),
         ],
     )
-    def settings(c: Ctx) -> None:
+    def build(c: Ctx) -> None:
         s: ContactsState = c.state
         c.ui.app_bar("Settings", back=c.back())
         with c.ui.scroll("settings_list"):
@@ -196,6 +189,8 @@ def register_forms(app: ContactsApp) -> None:
             c.ui.header("About")
             c.ui.row("About Contacts", "Version 4.22.37", func=c.f("about"))
 
+
+def sort_by(app: App) -> None:
     choice_dialog(
         app,
         "sort_by",
@@ -204,6 +199,9 @@ def register_forms(app: ContactsApp) -> None:
         attr="sort_by",
         what="the name contacts are sorted by",
     )
+
+
+def name_format(app: App) -> None:
     choice_dialog(
         app,
         "name_format",

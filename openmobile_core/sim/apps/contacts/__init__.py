@@ -1,0 +1,54 @@
+"""Contacts (``com.google.android.contacts``): the contact list with letter headers, favorites,
+search, contact details with call/text/email, delete and share, the edit form, labels and settings.
+
+``state`` holds the records and queries, ``seed`` the initial data, ``widgets`` the shared rows,
+``screens_*`` one function per screen, ``checks`` the checkers.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from datetime import datetime
+
+from openmobile_core.sim.app import App
+from openmobile_core.sim.apps.contacts import screens_detail, screens_forms, screens_list
+from openmobile_core.sim.apps.contacts.checks import CHECKERS
+from openmobile_core.sim.apps.contacts.seed import seed_state
+from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
+
+__all__ = ["Contact", "ContactsApp", "ContactsState"]
+
+
+class ContactsApp(App):
+    package = "com.google.android.contacts"
+    key = "contacts"
+    label = "Contacts"
+    launch_screen = "main"
+    main_activity = "com.android.contacts.activities.PeopleActivity"
+    icon_color = (26, 115, 232)
+
+    def initial_state(self, rng: random.Random, now: datetime) -> ContactsState:
+        return seed_state(rng, now)
+
+    def register(self) -> None:
+        for screen in (
+            screens_list.main,
+            screens_list.main_menu,
+            screens_list.search,
+            screens_detail.detail,
+            screens_detail.detail_menu,
+            screens_detail.delete_confirm,
+            screens_detail.share,
+            screens_forms.edit,
+            screens_forms.labels,
+            screens_forms.label_choice,
+            screens_forms.label_create,
+            screens_forms.settings,
+            screens_forms.sort_by,
+            screens_forms.name_format,
+        ):
+            screen(self)
+
+    def checkers(self) -> dict[str, Callable[..., bool]]:
+        return dict(CHECKERS)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from openmobile_core.sim import theme as T
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import Phone
 from openmobile_core.ui.element import UIElement
@@ -27,6 +28,10 @@ class SimDriver:
 
     def state_id(self) -> str:
         return self.phone.frame().state_id
+
+    def template(self) -> str:
+        """The template id of the screen in front (without its visual state)."""
+        return self.phone.frame().screen.template_id
 
     def find_all(
         self,
@@ -79,6 +84,10 @@ class SimDriver:
 
     def texts(self, rid: str) -> list[str]:
         return [e.text for e in self.find_all(rid=rid)]
+
+    def content_texts(self, rid: str) -> list[str]:
+        """The non-empty texts of ``rid`` in the content area (below the app bar), in drawing order."""
+        return [e.text for e in self.find_all(rid=rid) if e.text and e.bounds.top >= T.CONTENT_TOP]
 
     # -- acting -------------------------------------------------------------------------------------
     def tap(self, label: str | None = None, **kwargs: Any) -> None:

@@ -15,16 +15,21 @@ from openmobile_core.sim.catalog import catalog, template_ids, template_of
 from openmobile_core.sim.phone import LAUNCHER, Phone
 from openmobile_core.sim.walk import random_walk
 from openmobile_core.ui.hierarchy import parse_hierarchy
+from tests.sim_driver import SimDriver
 
 SETTINGS = "com.android.settings"
 
 
-def _tap_text(phone: Phone, text: str) -> None:
-    for e in parse_hierarchy(phone.hierarchy()):
-        if e.text == text or e.content_desc == text:
-            phone.tap(*e.bounds.center)
-            return
-    raise AssertionError(f"no {text!r} on {phone.frame().state_id}")
+@pytest.fixture
+def phone() -> Phone:
+    p = Phone(seed=0)
+    p.launch(SETTINGS)
+    return p
+
+
+@pytest.fixture
+def d(phone: Phone) -> SimDriver:
+    return SimDriver(phone, SETTINGS)
 
 
 def test_sim_device_implements_the_protocol():
@@ -74,16 +79,14 @@ def test_different_seeds_different_data():
     assert sum(x != y for x, y in states) >= len(states) - 1
 
 
-def test_revisit_gives_same_state_id_and_templates_never_share():
-    phone = Phone(seed=0)
-    phone.launch(SETTINGS)
-    first = phone.frame().state_id
-    _tap_text(phone, "Display")
-    display = phone.frame().state_id
+def test_revisit_gives_same_state_id_and_templates_never_share(phone, d):
+    first = d.state_id()
+    d.tap("Display")
+    display = d.state_id()
     phone.press_key("back")
-    assert phone.frame().state_id == first
-    _tap_text(phone, "Display")
-    assert phone.frame().state_id == display != first
+    assert d.state_id() == first
+    d.tap("Display")
+    assert d.state_id() == display != first
     # Over walks in every app, each state id belongs to exactly one template, and it names it.
     template_of_state: dict[str, set[str]] = {}
     for package in user_packages():
@@ -99,59 +102,92 @@ def test_revisit_gives_same_state_id_and_templates_never_share():
         assert templates == {template_of(state)}, (state, templates)
 
 
-def test_toggle_changes_state_and_pixels():
-    phone = Phone(seed=0)
-    phone.launch(SETTINGS)
-    _tap_text(phone, "Display")
+def test_toggle_changes_state_and_pixels(phone, d):
+    d.tap("Display")
     before = phone.screenshot()
-    dark_before = phone.app_state(SETTINGS).dark_theme
-    _tap_text(phone, "Dark theme")
-    assert phone.app_state(SETTINGS).dark_theme is not dark_before
-    switch = [
-        e
-        for e in parse_hierarchy(phone.hierarchy())
-        if e.class_name == "android.widget.Switch" and e.content_desc == "Dark theme"
-    ][0]
-    assert switch.checked is not dark_before
+    dark_before = d.state().dark_theme
+    d.tap("Dark theme")
+    assert d.state().dark_theme is not dark_before
+    switch = d.get(desc="Dark theme", rid="switch")
+    assert switch.class_name == "android.widget.Switch" and switch.checked is not dark_before
     assert phone.screenshot() != before
 
 
-def test_keyboard_text_entry_and_back_order():
-    phone = Phone(seed=0)
-    phone.launch(SETTINGS)
-    _tap_text(phone, "About phone")
-    _tap_text(phone, "Device name")
-    assert phone.frame().screen.template_id == "settings.device_name"
-    field = [e for e in parse_hierarchy(phone.hierarchy()) if e.is_editable][0]
-    phone.tap(*field.bounds.center)
-    assert phone.frame().keyboard and phone.frame().state_id.endswith("+kbd")
-    assert any(e.focused for e in parse_hierarchy(phone.hierarchy()))
+def test_keyboard_text_entry_and_back_order(phone, d):
+    d.tap("About phone")
+    d.tap("Device name")
+    assert d.template() == "settings.device_name"
+    d.tap(editable=True)
+    assert phone.frame().keyboard and d.state_id().endswith("+kbd")
+    assert any(e.focused for e in d.elements())
     phone.clear_text()
     phone.type_text("Work phone")
     assert phone.focused_text() == "Work phone"
     phone.press_key("back")  # 1: keyboard
-    assert not phone.frame().keyboard and phone.frame().screen.template_id == "settings.device_name"
+    assert not phone.frame().keyboard and d.template() == "settings.device_name"
     phone.press_key("back")  # 2: dialog
-    assert phone.frame().screen.template_id == "settings.about"
-    assert phone.app_state(SETTINGS).device_name != "Work phone"
+    assert d.template() == "settings.about"
+    assert d.state().device_name != "Work phone"
     phone.press_key("back")  # 3: screen
-    assert phone.frame().screen.template_id == "settings.main"
+    assert d.template() == "settings.main"
     phone.press_key("back")  # 4: the app
     assert phone.foreground()[0] == LAUNCHER
 
 
-def test_enter_submits_single_line_field():
-    phone = Phone(seed=0)
-    phone.launch(SETTINGS)
-    _tap_text(phone, "About phone")
-    _tap_text(phone, "Device name")
-    field = [e for e in parse_hierarchy(phone.hierarchy()) if e.is_editable][0]
-    phone.tap(*field.bounds.center)
+def test_enter_submits_single_line_field(phone, d):
+    d.tap("About phone")
+    d.tap("Device name")
+    d.tap(editable=True)
     phone.clear_text()
     phone.type_text("Lab phone")
     phone.press_key("enter")
-    assert phone.app_state(SETTINGS).device_name == "Lab phone"
-    assert phone.frame().screen.template_id == "settings.about"
+    assert d.check("device_name_is", "Lab phone")
+    assert d.template() == "settings.about"
+
+
+def test_wifi_list_turning_a_radio_on_ends_airplane_mode(phone, d):
+    d.tap("Network & internet")
+    d.tap("Airplane mode")
+    assert d.check("airplane_is", True) and d.check("wifi_is", False)
+    d.tap("Wi-Fi", rid="title")
+    assert d.state_id() == "settings.wifi#off" and d.get("To see available networks, turn Wi-Fi on")
+    d.tap("Use Wi-Fi")
+    assert d.check("wifi_is", True) and d.check("airplane_is", False)
+    assert d.state_id() == "settings.wifi#on"
+    networks = d.find_all(rid="network_row")
+    assert len(networks) == len(d.state().networks)
+    open_or_secured = next(n for n in d.state().networks if not n.saved and n.ssid != d.state().connected)
+    d.tap(open_or_secured.ssid)
+    assert d.template() == "settings.wifi_connect"
+    phone.press_key("back")
+    phone.press_key("back")
+    d.tap("Hotspot & tethering")
+    d.tap("Hotspot name")
+    d.type_into("name", "Lab hotspot")
+    phone.press_key("enter")
+    assert d.check("hotspot_name_is", "Lab hotspot") and d.template() == "settings.hotspot"
+
+
+def test_bluetooth_pairing_and_brightness_wheel(phone, d):
+    s = d.state()
+    s.bluetooth = True
+    d.tap("Connected devices")
+    assert d.state_id() == "settings.bluetooth#on"
+    new = s.available_bt[0]
+    d.tap("Pair new device")
+    d.tap(new)
+    assert d.check("paired_with", new) and d.template() == "settings.bluetooth"
+    d.tap(new)
+    d.tap("Forget")
+    assert not d.check("paired_with", new)
+    phone.press_key("back")
+    d.tap("Display")
+    d.tap("Brightness level")
+    assert d.template() == "settings.brightness" and d.get("Slide to adjust the brightness")
+    level = s.brightness
+    d.tap(f"{level + 10}%")  # the wheel's lower neighbour moves it one step
+    d.tap("Done")
+    assert d.check("brightness_is", level + 10) and d.template() == "settings.display"
 
 
 def test_xml_bounds_match_pixels_and_only_on_screen():
@@ -162,23 +198,19 @@ def test_xml_bounds_match_pixels_and_only_on_screen():
         assert 0 <= b.left < b.right <= 1080 and 0 <= b.top < b.bottom <= 2400
 
 
-def test_home_and_app_switching_keep_back_stack():
-    phone = Phone(seed=0)
-    phone.launch(SETTINGS)
-    _tap_text(phone, "Battery")
+def test_home_and_app_switching_keep_back_stack(phone, d):
+    d.tap("Battery")
     phone.press_key("home")
     assert phone.foreground()[0] == LAUNCHER
-    _tap_text(phone, "Settings")
-    assert phone.frame().screen.template_id == "settings.battery"
+    d.tap("Settings")
+    assert d.template() == "settings.battery"
 
 
-def test_snapshot_restore_round_trip():
-    phone = Phone(seed=0)
-    phone.launch(SETTINGS)
+def test_snapshot_restore_round_trip(phone, d):
     token = phone.snapshot()
     shot = phone.screenshot()
-    _tap_text(phone, "Display")
-    _tap_text(phone, "Dark theme")
+    d.tap("Display")
+    d.tap("Dark theme")
     assert phone.screenshot() != shot
     phone.restore(token)
     assert phone.screenshot() == shot

@@ -9,6 +9,7 @@ from datetime import datetime
 from PIL import Image, ImageDraw
 
 from openmobile_core.sim import theme as T
+from openmobile_core.sim.icons import draw_icon
 from openmobile_core.sim.records import Frame
 from openmobile_core.sim.views import View, ViewKind
 
@@ -81,86 +82,14 @@ class _Painter:
             y += line_h
 
     def icon(self, rect, name: str, color: Color) -> None:
+        if draw_icon(self.d, rect, name, color):
+            return
+        # An unknown icon: its initial in a circle.
         x1, y1, x2, y2 = rect
         cx, cy = (x1 + x2) // 2, (y1 + y2) // 2
         r = min(x2 - x1, y2 - y1) // 4
-        d = self.d
-        w = 7
-        if name == "back":
-            d.line([(cx + r, cy), (cx - r, cy)], fill=color, width=w)
-            d.line([(cx - r, cy), (cx, cy - r)], fill=color, width=w)
-            d.line([(cx - r, cy), (cx, cy + r)], fill=color, width=w)
-        elif name in ("plus", "add"):
-            d.line([(cx - r, cy), (cx + r, cy)], fill=color, width=w + 2)
-            d.line([(cx, cy - r), (cx, cy + r)], fill=color, width=w + 2)
-        elif name == "more":
-            for dy in (-r, 0, r):
-                d.ellipse([cx - 7, cy + dy - 7, cx + 7, cy + dy + 7], fill=color)
-        elif name == "search":
-            d.ellipse([cx - r, cy - r, cx + r // 3, cy + r // 3], outline=color, width=w)
-            d.line([(cx + r // 4, cy + r // 4), (cx + r, cy + r)], fill=color, width=w)
-        elif name in ("delete", "trash"):
-            d.rectangle([cx - r * 2 // 3, cy - r // 2, cx + r * 2 // 3, cy + r], outline=color, width=w - 2)
-            d.line([(cx - r, cy - r // 2 - 8), (cx + r, cy - r // 2 - 8)], fill=color, width=w - 2)
-        elif name == "edit":
-            d.line([(cx - r, cy + r), (cx + r, cy - r)], fill=color, width=w + 4)
-            d.line([(cx - r, cy + r), (cx - r + 4, cy + r - 14)], fill=color, width=4)
-        elif name in ("check", "done", "save"):
-            d.line(
-                [(cx - r, cy), (cx - r // 3, cy + r * 2 // 3), (cx + r, cy - r * 2 // 3)], fill=color, width=w
-            )
-        elif name in ("close", "clear"):
-            d.line([(cx - r, cy - r), (cx + r, cy + r)], fill=color, width=w)
-            d.line([(cx - r, cy + r), (cx + r, cy - r)], fill=color, width=w)
-        elif name == "star":
-            pts = []
-            import math
-
-            for i in range(10):
-                rad = r if i % 2 == 0 else r // 2
-                a = math.pi / 2 + i * math.pi / 5
-                pts.append((cx + rad * math.cos(a), cy - rad * math.sin(a)))
-            d.polygon(pts, outline=color, width=4)
-        elif name == "send":
-            d.polygon([(cx - r, cy - r), (cx + r, cy), (cx - r, cy + r), (cx - r // 2, cy)], fill=color)
-        elif name in ("person", "contact"):
-            d.ellipse([cx - r // 2, cy - r, cx + r // 2, cy], fill=color)
-            d.pieslice([cx - r, cy + 4, cx + r, cy + 2 * r], 180, 360, fill=color)
-        elif name in ("folder",):
-            d.rectangle([cx - r, cy - r // 2, cx + r, cy + r * 2 // 3], fill=color)
-            d.rectangle([cx - r, cy - r * 3 // 4, cx - r // 4, cy - r // 2], fill=color)
-        elif name in ("file", "note"):
-            d.rectangle([cx - r * 2 // 3, cy - r, cx + r * 2 // 3, cy + r], outline=color, width=5)
-            for k in (-1, 0, 1):
-                d.line([(cx - r // 3, cy + k * r // 3), (cx + r // 3, cy + k * r // 3)], fill=color, width=3)
-        elif name in ("clock", "alarm", "timer"):
-            d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=w - 2)
-            d.line([(cx, cy), (cx, cy - r * 2 // 3)], fill=color, width=5)
-            d.line([(cx, cy), (cx + r // 2, cy)], fill=color, width=5)
-        elif name in ("calendar", "event"):
-            d.rectangle([cx - r, cy - r * 3 // 4, cx + r, cy + r], outline=color, width=5)
-            d.line([(cx - r, cy - r // 4), (cx + r, cy - r // 4)], fill=color, width=5)
-        elif name in ("settings", "gear"):
-            d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=w + 3)
-            d.ellipse([cx - r // 3, cy - r // 3, cx + r // 3, cy + r // 3], fill=color)
-        elif name in ("phone", "call"):
-            d.rounded_rectangle([cx - r // 2, cy - r, cx + r // 2, cy + r], radius=8, outline=color, width=5)
-        elif name in ("message", "sms", "chat"):
-            d.rounded_rectangle(
-                [cx - r, cy - r * 3 // 4, cx + r, cy + r // 2], radius=12, outline=color, width=5
-            )
-            d.polygon([(cx - r // 2, cy + r // 2), (cx - r // 2, cy + r), (cx, cy + r // 2)], fill=color)
-        elif name in ("filter", "sort"):
-            for k, frac in enumerate((1.0, 0.66, 0.33)):
-                y = cy - r // 2 + k * r // 2
-                d.line([(cx - int(r * frac), y), (cx + int(r * frac), y)], fill=color, width=5)
-        elif name in ("wifi",):
-            for k in (1, 2, 3):
-                rr = r * k // 3
-                d.arc([cx - rr, cy - rr, cx + rr, cy + rr], 225, 315, fill=color, width=5)
-        else:
-            d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=5)
-            self.text(rect, name[:1].upper(), int(r * 1.2), color, align="center")
+        self.d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=color, width=5)
+        self.text(rect, name[:1].upper(), int(r * 1.2), color, align="center")
 
     # views ---------------------------------------------------------------------------------------
     def view(self, v: View, ox: int = 0, oy: int = 0) -> None:

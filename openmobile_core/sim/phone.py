@@ -15,6 +15,7 @@ from typing import Any
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps import all_apps
+from openmobile_core.sim.hits import clip, inside, view_at
 from openmobile_core.sim.records import LAUNCHER, START_TIME, SYSTEM, Frame, Layer, PhoneState
 from openmobile_core.sim.render import render_png
 from openmobile_core.sim.system import SystemApp
@@ -213,7 +214,7 @@ class Phone:
                     )
             else:
                 ui.root.children.extend(ui.overlays)
-                _clip(ui.root, (0, 0, T.WIDTH, T.HEIGHT))
+                clip(ui.root, (0, 0, T.WIDTH, T.HEIGHT))
                 layers.append(Layer(ui.root, package, screen=screen))
             top_ui = ui
         assert top_ui is not None
@@ -284,10 +285,10 @@ class Phone:
         self._tick()
         for layer in reversed(frame.layers):
             if layer.root.kind == "keyboard":
-                if _inside(layer.root.rect, x, y):
+                if inside(layer.root.rect, x, y):
                     return  # keys are not modelled; typing goes through type_text
                 continue
-            hit = _hit(layer.root, x, y, long=long)
+            hit = view_at(layer.root, x, y, long=long)
             if hit is not None:
                 handler = hit.on_long_click if long else hit.on_click
                 if handler is not None:
@@ -295,7 +296,7 @@ class Phone:
                 self._dirty()
                 return
             if layer.modal:
-                card_hit = any(_inside(v.rect, x, y) for v in layer.root.children)
+                card_hit = any(inside(v.rect, x, y) for v in layer.root.children)
                 if not card_hit and layer.dismiss is not None and not long:
                     layer.dismiss()
                 return
@@ -309,7 +310,7 @@ class Phone:
         for layer in reversed(frame.layers):
             target = None
             for view in layer.root.walk():
-                if view.on_scroll is not None and _inside(view.rect, x1, y1):
+                if view.on_scroll is not None and inside(view.rect, x1, y1):
                     target = view
             if target is not None:
                 target.on_scroll(dy)  # type: ignore[misc]
@@ -403,48 +404,3 @@ class Phone:
 def _rng(seed: int, package: str, session: int) -> random.Random:
     # A string seed is hashed with SHA-512 by random.Random: stable across processes and platforms.
     return random.Random(f"{seed}:{package}:{session}")
-
-
-def _inside(rect: tuple[int, int, int, int], x: int, y: int) -> bool:
-    return rect[0] <= x < rect[2] and rect[1] <= y < rect[3]
-
-
-def _hit(root: View, x: int, y: int, *, long: bool) -> View | None:
-    """The last view in drawing order under the point that takes this kind of press."""
-    hit = None
-    for view in root.walk():
-        if not view.enabled or not _inside(view.rect, x, y):
-            continue
-        takes = (
-            (view.on_long_click is not None or view.long_clickable)
-            if long
-            else (view.on_click is not None or view.clickable)
-        )
-        if takes:
-            hit = view
-    return hit
-
-
-def _clip(root: View, rect: tuple[int, int, int, int]) -> None:
-    """Drop views outside ``rect``, clip the rest (children to their parent), keep the drawn rect."""
-    kept = []
-    for child in root.children:
-        clipped = _intersect(child.rect, rect)
-        if clipped is None:
-            continue
-        if child.full is None:
-            child.full = child.rect
-        child.rect = clipped
-        _clip(child, clipped)
-        kept.append(child)
-    root.children = kept
-
-
-def _intersect(
-    a: tuple[int, int, int, int], b: tuple[int, int, int, int]
-) -> tuple[int, int, int, int] | None:
-    x1, y1 = max(a[0], b[0]), max(a[1], b[1])
-    x2, y2 = min(a[2], b[2]), min(a[3], b[3])
-    if x2 <= x1 or y2 <= y1:
-        return None
-    return (x1, y1, x2, y2)

@@ -1,4 +1,6 @@
-"""Draw a composed frame as a 1080×2400 RGB PNG with Pillow (icons are shapes: no font glyphs needed)."""
+"""Draw a composed frame as a 1080×2400 RGB PNG with Pillow (icons are shapes: no font glyphs needed).
+
+Over 400 lines on purpose: one drawer per view kind, all in the table that ``_Painter.view`` reads."""
 
 from __future__ import annotations
 

@@ -1,5 +1,7 @@
 """The view tree a screen builds: one node list feeds the renderer, the XML dump and input dispatch.
 
+Over 400 lines on purpose: ``UI`` is the one layout vocabulary of every screen, sharing one y cursor.
+
 Screens never draw or serialise themselves; they call the ``UI`` layout helpers, which place
 ``View`` nodes at absolute pixel positions. Because pixels, XML bounds and tap hit-testing all come
 from the same nodes, they cannot disagree.

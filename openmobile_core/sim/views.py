@@ -362,16 +362,7 @@ class UI:
         func: str | None = None,
         rid: str = "switch_row",
     ) -> View:
-        return self.row(
-            title,
-            subtitle,
-            on_click=on_toggle,
-            rid=rid,
-            func=func,
-            trailing="switch",
-            checked=checked,
-            on_toggle=on_toggle,
-        )
+        return self._toggle_row("switch", title, checked, on_toggle, subtitle=subtitle, func=func, rid=rid)
 
     def checkbox_row(
         self,
@@ -385,6 +376,32 @@ class UI:
         on_click: Handler | None = None,
         on_long_click: Handler | None = None,
     ) -> View:
+        return self._toggle_row(
+            "checkbox",
+            title,
+            checked,
+            on_toggle,
+            subtitle=subtitle,
+            func=func,
+            rid=rid,
+            on_click=on_click,
+            on_long_click=on_long_click,
+        )
+
+    def _toggle_row(
+        self,
+        trailing: str,
+        title: str,
+        checked: bool,
+        on_toggle: Handler,
+        *,
+        subtitle: str,
+        func: str | None,
+        rid: str,
+        on_click: Handler | None = None,
+        on_long_click: Handler | None = None,
+    ) -> View:
+        """A row ending in a switch or checkbox; tapping the row toggles it unless ``on_click`` is given."""
         return self.row(
             title,
             subtitle,
@@ -392,7 +409,7 @@ class UI:
             on_long_click=on_long_click,
             rid=rid,
             func=func,
-            trailing="checkbox",
+            trailing=trailing,
             checked=checked,
             on_toggle=on_toggle,
         )

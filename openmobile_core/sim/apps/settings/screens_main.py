@@ -2,9 +2,38 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.settings.state import SettingsState
 
+# The main list: (title, subtitle from the state, screen opened, functionality, icon).
+SECTIONS: list[tuple[str, Callable[[SettingsState], str], str, str, str]] = [
+    (
+        "Network & internet",
+        lambda s: "Wi-Fi, hotspot" + (", airplane mode on" if s.airplane else ""),
+        "network",
+        "network",
+        "wifi",
+    ),
+    (
+        "Connected devices",
+        lambda s: "Bluetooth" + (", on" if s.bluetooth else ", off"),
+        "bluetooth",
+        "devices",
+        "phone",
+    ),
+    ("Display", lambda s: "Dark theme, font size, brightness", "display", "display", "settings"),
+    (
+        "Battery",
+        lambda s: "84%" + (" - Battery Saver on" if s.battery_saver else ""),
+        "battery",
+        "battery",
+        "battery",
+    ),
+    ("Sound & vibration", lambda s: "Volume, haptics, Do Not Disturb", "sound", "sound", "sound"),
+    ("About phone", lambda s: s.device_name, "about", "about", "info"),
+]
 # (title shown, screen opened) for every setting the search finds.
 SEARCH_TARGETS = [
     ("Wi-Fi", "wifi"),
@@ -41,42 +70,8 @@ def main(app: App) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Settings", actions=(("search", "Search settings", c.go("search"), c.f("search")),))
         with c.ui.scroll("settings_list"):
-            c.ui.row(
-                "Network & internet",
-                "Wi-Fi, hotspot" + (", airplane mode on" if s.airplane else ""),
-                on_click=c.go("network"),
-                func=c.f("network"),
-                icon="wifi",
-            )
-            c.ui.row(
-                "Connected devices",
-                "Bluetooth" + (", on" if s.bluetooth else ", off"),
-                on_click=c.go("bluetooth"),
-                func=c.f("devices"),
-                icon="phone",
-            )
-            c.ui.row(
-                "Display",
-                "Dark theme, font size, brightness",
-                on_click=c.go("display"),
-                func=c.f("display"),
-                icon="settings",
-            )
-            c.ui.row(
-                "Battery",
-                "84%" + (" - Battery Saver on" if s.battery_saver else ""),
-                on_click=c.go("battery"),
-                func=c.f("battery"),
-                icon="battery",
-            )
-            c.ui.row(
-                "Sound & vibration",
-                "Volume, haptics, Do Not Disturb",
-                on_click=c.go("sound"),
-                func=c.f("sound"),
-                icon="sound",
-            )
-            c.ui.row("About phone", s.device_name, on_click=c.go("about"), func=c.f("about"), icon="info")
+            for title, subtitle, screen, func, icon in SECTIONS:
+                c.ui.row(title, subtitle(s), on_click=c.go(screen), func=c.f(func), icon=icon)
 
 
 def search(app: App) -> None:

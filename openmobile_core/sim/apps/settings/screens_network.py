@@ -10,7 +10,7 @@ from openmobile_core.sim.apps.settings.state import (
     end_airplane_mode,
     find_network,
 )
-from openmobile_core.sim.patterns import rename_dialog, toggle_page
+from openmobile_core.sim.patterns import rename_dialog, switch, toggle_page
 
 
 def network(app: App) -> None:
@@ -228,12 +228,8 @@ def hotspot(app: App) -> None:
     )
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
-
-        def toggle() -> None:
-            s.hotspot = not s.hotspot
-
         c.ui.app_bar("Wi-Fi hotspot", back=c.back())
-        c.ui.switch_row("Use Wi-Fi hotspot", s.hotspot, toggle, func=c.f("toggle"))
+        switch(c, "Use Wi-Fi hotspot", "hotspot", "toggle")
         c.ui.row("Hotspot name", s.hotspot_name, on_click=c.go("hotspot_name"), func=c.f("name"))
         c.ui.row("Hotspot password", "*" * len(s.hotspot_password), func=c.f("password"))
 

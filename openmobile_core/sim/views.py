@@ -10,6 +10,7 @@ from the same nodes, they cannot disagree.
 from __future__ import annotations
 
 import contextlib
+import functools
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, Literal, get_args
@@ -352,67 +353,35 @@ class UI:
             )
         return self.add(row)
 
-    def switch_row(
+    def toggle_row(
         self,
+        trailing: Literal["switch", "checkbox"],
         title: str,
         checked: bool,
         on_toggle: Handler,
         *,
         subtitle: str = "",
         func: str | None = None,
-        rid: str = "switch_row",
-    ) -> View:
-        return self._toggle_row("switch", title, checked, on_toggle, subtitle=subtitle, func=func, rid=rid)
-
-    def checkbox_row(
-        self,
-        title: str,
-        checked: bool,
-        on_toggle: Handler,
-        *,
-        subtitle: str = "",
-        func: str | None = None,
-        rid: str = "checkbox_row",
+        rid: str | None = None,
         on_click: Handler | None = None,
         on_long_click: Handler | None = None,
     ) -> View:
-        return self._toggle_row(
-            "checkbox",
-            title,
-            checked,
-            on_toggle,
-            subtitle=subtitle,
-            func=func,
-            rid=rid,
-            on_click=on_click,
-            on_long_click=on_long_click,
-        )
-
-    def _toggle_row(
-        self,
-        trailing: str,
-        title: str,
-        checked: bool,
-        on_toggle: Handler,
-        *,
-        subtitle: str,
-        func: str | None,
-        rid: str,
-        on_click: Handler | None = None,
-        on_long_click: Handler | None = None,
-    ) -> View:
-        """A row ending in a switch or checkbox; tapping the row toggles it unless ``on_click`` is given."""
+        """A row ending in a switch or checkbox (``rid`` by default ``switch_row``/``checkbox_row``);
+        tapping the row toggles it unless ``on_click`` is given."""
         return self.row(
             title,
             subtitle,
             on_click=on_click or on_toggle,
             on_long_click=on_long_click,
-            rid=rid,
+            rid=rid or f"{trailing}_row",
             func=func,
             trailing=trailing,
             checked=checked,
             on_toggle=on_toggle,
         )
+
+    switch_row = functools.partialmethod(toggle_row, "switch")
+    checkbox_row = functools.partialmethod(toggle_row, "checkbox")
 
     def field(
         self,

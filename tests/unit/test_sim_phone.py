@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import random
 
 import pytest
@@ -10,6 +11,7 @@ from openmobile_core.config import SimConfig
 from openmobile_core.device.base import Device
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.errors import DeviceDisconnectedError, HierarchyParseError
+from openmobile_core.sim.app import PhoneControl
 from openmobile_core.sim.apps import user_packages
 from openmobile_core.sim.catalog import catalog, template_ids, template_of
 from openmobile_core.sim.phone import LAUNCHER, Phone
@@ -34,6 +36,17 @@ def d(phone: Phone) -> SimDriver:
 
 def test_sim_device_implements_the_protocol():
     assert isinstance(SimDevice("sim-0"), Device)
+
+
+def test_the_phone_offers_all_that_screens_may_use():
+    # Screens see the phone only through ``PhoneControl``; the concrete phone must implement all of it.
+    phone = Phone(seed=0)
+    members = [n for n in vars(PhoneControl) if not n.startswith("_")]
+    assert {"push", "pop", "launch", "set_clipboard"} <= set(members)
+    for name in members:
+        want = inspect.signature(getattr(PhoneControl, name))
+        assert inspect.signature(getattr(Phone, name)).parameters.keys() == want.parameters.keys(), name
+    assert isinstance(phone.apps, dict) and "apps" in PhoneControl.__annotations__
 
 
 def test_catalog_size():

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
-from openmobile_core.sim.apps.contacts import screens_detail, screens_forms, screens_list
+from openmobile_core.sim.apps.contacts import screens_browse, screens_forms
 from openmobile_core.sim.apps.contacts.checks import CHECKERS
 from openmobile_core.sim.apps.contacts.seed import seed_state
 from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
@@ -33,13 +33,13 @@ class ContactsApp(App):
 
     def register(self) -> None:
         for screen in (
-            screens_list.main,
-            screens_list.main_menu,
-            screens_list.search,
-            screens_detail.detail,
-            screens_detail.detail_menu,
-            screens_detail.delete_confirm,
-            screens_detail.share,
+            screens_browse.main,
+            screens_browse.main_menu,
+            screens_browse.search,
+            screens_browse.detail,
+            screens_browse.detail_menu,
+            screens_browse.delete_confirm,
+            screens_browse.share,
             screens_forms.edit,
             screens_forms.labels,
             screens_forms.label_choice,

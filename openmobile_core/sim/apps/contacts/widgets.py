@@ -1,9 +1,9 @@
-"""Contacts' shared rows: a contact row that opens the contact's details, and the shared card text."""
+"""Contacts' shared row: a contact, named in the chosen format, that opens the contact's details."""
 
 from __future__ import annotations
 
 from openmobile_core.sim.app import Ctx
-from openmobile_core.sim.apps.contacts.state import Contact, display_name, full_name
+from openmobile_core.sim.apps.contacts.state import Contact, display_name
 
 
 def contact_row(c: Ctx, x: Contact, subtitle: str, func: str, *, rid: str, icon: str = "person") -> None:
@@ -16,10 +16,3 @@ def contact_row(c: Ctx, x: Contact, subtitle: str, func: str, *, rid: str, icon:
         rid=rid,
         icon=icon,
     )
-
-
-def card_text(x: Contact | None) -> str:
-    """What sharing ``x`` sends: name and number."""
-    if x is None:
-        return ""
-    return f"{full_name(x)} · {x.phone}" if x.phone else full_name(x)

@@ -11,13 +11,7 @@ from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
-from openmobile_core.sim.apps.settings import (
-    screens_bluetooth,
-    screens_device,
-    screens_display,
-    screens_main,
-    screens_network,
-)
+from openmobile_core.sim.apps.settings import screens_connections, screens_device, screens_main
 from openmobile_core.sim.apps.settings.checks import CHECKERS
 from openmobile_core.sim.apps.settings.seed import seed_state
 from openmobile_core.sim.apps.settings.state import Network, SettingsState
@@ -40,20 +34,20 @@ class SettingsApp(App):
         for screen in (
             screens_main.main,
             screens_main.search,
-            screens_network.network,
-            screens_network.wifi,
-            screens_network.wifi_connect,
-            screens_network.network_detail,
-            screens_network.add_network,
-            screens_network.hotspot,
-            screens_network.hotspot_name,
-            screens_bluetooth.bluetooth,
-            screens_bluetooth.bt_device,
-            screens_bluetooth.bt_pair,
-            screens_display.display,
-            screens_display.brightness,
-            screens_display.font_size,
-            screens_display.screen_timeout,
+            screens_connections.network,
+            screens_connections.wifi,
+            screens_connections.wifi_connect,
+            screens_connections.network_detail,
+            screens_connections.add_network,
+            screens_connections.hotspot,
+            screens_connections.hotspot_name,
+            screens_connections.bluetooth,
+            screens_connections.bt_device,
+            screens_connections.bt_pair,
+            screens_device.display,
+            screens_device.brightness,
+            screens_device.font_size,
+            screens_device.screen_timeout,
             screens_device.battery,
             screens_device.sound,
             screens_device.volume,

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
-from openmobile_core.sim.apps.clock import screens_alarms, screens_cities, screens_settings, screens_tabs
+from openmobile_core.sim.apps.clock import screens_alarms, screens_secondary, screens_tabs
 from openmobile_core.sim.apps.clock.checks import CHECKERS
 from openmobile_core.sim.apps.clock.seed import seed_state
 from openmobile_core.sim.apps.clock.state import ClockState
@@ -39,15 +39,15 @@ class ClockApp(App):
             screens_alarms.alarm_delete,
             screens_alarms.alarm_label,
             screens_alarms.alarm_sound,
-            screens_cities.city_search,
-            screens_cities.city_remove,
-            screens_settings.overflow,
-            screens_settings.feedback,
-            screens_settings.settings,
-            screens_settings.clock_style,
-            screens_settings.home_tz,
-            screens_settings.snooze,
-            screens_settings.alarm_volume,
+            screens_secondary.city_search,
+            screens_secondary.city_remove,
+            screens_secondary.overflow,
+            screens_secondary.feedback,
+            screens_secondary.settings,
+            screens_secondary.clock_style,
+            screens_secondary.home_tz,
+            screens_secondary.snooze,
+            screens_secondary.alarm_volume,
         ):
             screen(self)
 

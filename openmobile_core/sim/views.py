@@ -1,5 +1,7 @@
 """The view tree a screen builds: one node list feeds the renderer, the XML dump and input dispatch.
 
+Over 400 lines on purpose: ``UI`` is the one layout vocabulary of every screen, sharing one y cursor.
+
 Screens never draw or serialise themselves; they call the ``UI`` layout helpers, which place
 ``View`` nodes at absolute pixel positions. Because pixels, XML bounds and tap hit-testing all come
 from the same nodes, they cannot disagree.
@@ -8,11 +10,45 @@ from the same nodes, they cannot disagree.
 from __future__ import annotations
 
 import contextlib
+import functools
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal, get_args
 
 from openmobile_core.sim import theme as T
+
+# How a node is drawn (``sim.render``) and whether it is a window of its own (``sim.xmldump``).
+ViewKind = Literal[
+    "root",
+    "content",
+    "group",
+    "appbar",
+    "text",
+    "icon",
+    "row",
+    "divider",
+    "switch",
+    "checkbox",
+    "field",
+    "button",
+    "tab",
+    "chip",
+    "picker",
+    "picker_item",
+    "scroll",
+    "fab",
+    "card",
+    "cell",
+    "appicon",
+    "dialog",
+    "menu",
+    "menuitem",
+    "radio",
+    "scrim",
+    "popup_layer",
+    "keyboard",
+]
+VIEW_KINDS: frozenset[str] = frozenset(get_args(ViewKind))
 
 Handler = Callable[[], None]
 ScrollHandler = Callable[[int], None]
@@ -22,7 +58,7 @@ ScrollHandler = Callable[[int], None]
 class View:
     """One on-screen node. ``kind`` picks how it is drawn; ``cls`` is its Android class."""
 
-    kind: str
+    kind: ViewKind
     cls: str
     rect: tuple[int, int, int, int]
     text: str = ""
@@ -46,6 +82,10 @@ class View:
     full: tuple[int, int, int, int] | None = None  # drawn rect before clipping (set by the phone)
     style: dict[str, Any] = field(default_factory=dict)
     children: list[View] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if self.kind not in VIEW_KINDS:
+            raise ValueError(f"unknown view kind {self.kind!r}; the kinds are {sorted(VIEW_KINDS)}")
 
     def walk(self) -> Iterator[View]:
         yield self
@@ -313,50 +353,35 @@ class UI:
             )
         return self.add(row)
 
-    def switch_row(
+    def toggle_row(
         self,
+        trailing: Literal["switch", "checkbox"],
         title: str,
         checked: bool,
         on_toggle: Handler,
         *,
         subtitle: str = "",
         func: str | None = None,
-        rid: str = "switch_row",
-    ) -> View:
-        return self.row(
-            title,
-            subtitle,
-            on_click=on_toggle,
-            rid=rid,
-            func=func,
-            trailing="switch",
-            checked=checked,
-            on_toggle=on_toggle,
-        )
-
-    def checkbox_row(
-        self,
-        title: str,
-        checked: bool,
-        on_toggle: Handler,
-        *,
-        subtitle: str = "",
-        func: str | None = None,
-        rid: str = "checkbox_row",
+        rid: str | None = None,
         on_click: Handler | None = None,
         on_long_click: Handler | None = None,
     ) -> View:
+        """A row ending in a switch or checkbox (``rid`` by default ``switch_row``/``checkbox_row``);
+        tapping the row toggles it unless ``on_click`` is given."""
         return self.row(
             title,
             subtitle,
             on_click=on_click or on_toggle,
             on_long_click=on_long_click,
-            rid=rid,
+            rid=rid or f"{trailing}_row",
             func=func,
-            trailing="checkbox",
+            trailing=trailing,
             checked=checked,
             on_toggle=on_toggle,
         )
+
+    switch_row = functools.partialmethod(toggle_row, "switch")
+    checkbox_row = functools.partialmethod(toggle_row, "checkbox")
 
     def field(
         self,

@@ -4,6 +4,9 @@ Concurrency design (one, used everywhere): callers are threads — stage code, P
 or ``ModelClient.map``'s pool — and each (model, api_base) has one process-wide
 ``BoundedSemaphore`` sized by ``max_concurrency``, held only while an HTTP request is in flight,
 never while backing off.
+
+Over 400 lines on purpose: the call's steps share one state (attempt, cache key, ledger row) and
+read top to bottom as one path.
 """
 
 from __future__ import annotations

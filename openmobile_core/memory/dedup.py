@@ -1,5 +1,7 @@
 """Screen dedup: the paper's greedy pHash clustering, as a plain loop and as a vectorised equivalent.
 
+Over 400 lines on purpose: the reference loop and the fast path it is tested against stay side by side.
+
 The rule (paper, Algorithm 1): screens are taken in first-seen order; a screen joins the FIRST
 representative, in creation order, whose similarity ``1 − hamming / bits`` is ≥ the threshold, else
 it becomes a new representative. Per app by default (screens of different apps never merge).

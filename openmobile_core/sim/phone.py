@@ -3,6 +3,8 @@
 Every observation is composed from the current state (views are rebuilt, never stored), so a
 snapshot is just a copy of ``PhoneState`` and the same seed plus the same inputs always yields the
 same pixels and XML.
+
+Just over 400 lines: the input dispatch (tap, swipe, keys, back) shares the back stacks it moves.
 """
 
 from __future__ import annotations

@@ -4,6 +4,8 @@ Ids are deterministic (``stable_id``) and every write is an upsert or a replace 
 transaction, so a rerun adds no rows. Writing an app's dedup result replaces that app's previous
 screens, members and neighbors for the run; a screen that survives (same representative) keeps its
 annotation status and functionalities, a screen that disappears takes its functionalities with it.
+
+Just over 400 lines: one repository for the five tables one memory build writes together.
 """
 
 from __future__ import annotations

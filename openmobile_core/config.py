@@ -22,6 +22,7 @@ from openmobile_core.errors import ConfigError
 ROLES: tuple[str, ...] = (
     "annotator",
     "generator",
+    "goal",
     "judge",
     "expert",
     "learner",
@@ -70,6 +71,7 @@ class ModelsConfig(_Section):
     retry: RetryConfig = RetryConfig()
     annotator: ModelConfig = ModelConfig()
     generator: ModelConfig = ModelConfig()
+    goal: ModelConfig = ModelConfig()
     judge: ModelConfig = ModelConfig()
     expert: ModelConfig = ModelConfig()
     learner: ModelConfig = ModelConfig()

@@ -10,6 +10,7 @@ from datetime import datetime
 from typing import Any, Literal, Protocol
 
 from openmobile_core.sim.views import UI, Entry
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 ScreenKind = Literal[
     "home", "list", "detail", "form", "dialog", "menu", "picker", "settings", "search", "tabs", "grid"
@@ -103,9 +104,17 @@ class App:
 
         return wrap
 
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        """The app's checkers: named pure predicates ``fn(state, *args) -> bool`` with typed parameters."""
+        return ()
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        """The kinds of entity (contacts, files, alarms …) checkers name, and how to list them."""
+        return ()
+
     def checkers(self) -> dict[str, Callable[..., bool]]:
-        """Named pure predicates ``fn(state, *args) -> bool`` over this app's state (see ``sim.checks``)."""
-        return {}
+        """The vocabulary's predicates by name (see ``sim.checks``)."""
+        return {c.name: c.fn for c in self.vocabulary()}
 
 
 class PhoneControl(Protocol):

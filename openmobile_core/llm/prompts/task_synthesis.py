@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, RootModel, model_validator
 from openmobile_core.llm.messages import ImagePart, Message, system, user
 from openmobile_core.llm.prompts.base import Prompt
 from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
+from openmobile_core.store.records.tasks import Goal
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,12 +32,17 @@ class SynthesisInput:
     related: tuple[str, ...] = ()  # descriptions of related functionalities from other screens (≤ 30)
     min_tasks: int = 1
     max_tasks: int = 3
+    app: str = ""  # the package
+    # The episode seed: ``Phone(seed=seed)`` (what ``SimDevice.reset_app(pkg, seed)`` builds) is the phone
+    # state the task is synthesized against and the one rollout starts from.
+    seed: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
 class SynthesizedTask:
     reasoning: str
     task: str
+    goal: Goal | None = None  # filled by the offline generator; a model's reply leaves it to the goal role
 
 
 class TaskOut(BaseModel):

@@ -9,14 +9,14 @@ checkers.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.calendar import screens_browse, screens_dialogs, screens_editor
-from openmobile_core.sim.apps.calendar.checks import CHECKERS
+from openmobile_core.sim.apps.calendar.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.calendar.seed import seed_state
 from openmobile_core.sim.apps.calendar.state import CalendarState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class CalendarApp(App):
@@ -30,8 +30,11 @@ class CalendarApp(App):
     def initial_state(self, rng: random.Random, now: datetime) -> CalendarState:
         return seed_state(rng, now)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES
 
     def register(self) -> None:
         for screen in (

@@ -8,14 +8,14 @@ clock.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.clock import screens_alarms, screens_secondary, screens_tabs
-from openmobile_core.sim.apps.clock.checks import CHECKERS
+from openmobile_core.sim.apps.clock.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.clock.seed import seed_state
 from openmobile_core.sim.apps.clock.state import ClockState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 __all__ = ["ClockApp", "ClockState"]
 
@@ -51,5 +51,8 @@ class ClockApp(App):
         ):
             screen(self)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES

@@ -8,14 +8,14 @@ search, contact details with call/text/email, delete and share, the edit form, l
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.contacts import screens_browse, screens_forms
-from openmobile_core.sim.apps.contacts.checks import CHECKERS
+from openmobile_core.sim.apps.contacts.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.contacts.seed import seed_state
 from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 __all__ = ["Contact", "ContactsApp", "ContactsState"]
 
@@ -50,5 +50,8 @@ class ContactsApp(App):
         ):
             screen(self)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES

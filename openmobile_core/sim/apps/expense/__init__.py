@@ -9,14 +9,14 @@ bars, ``screens_*`` one function per screen, ``checks`` the checkers.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.expense import screens_browse, screens_edit, screens_settings
-from openmobile_core.sim.apps.expense.checks import CHECKERS
+from openmobile_core.sim.apps.expense.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.expense.seed import seed_state
 from openmobile_core.sim.apps.expense.state import ExpenseState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class ExpenseApp(App):
@@ -48,5 +48,8 @@ class ExpenseApp(App):
         ):
             screen(self)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES

@@ -1,10 +1,10 @@
-"""Expense's checkers: pure predicates over ``ExpenseState`` (see ``sim.checks``)."""
+"""Expense's checker vocabulary: pure predicates over ``ExpenseState`` with typed parameters (see
+``sim.checks``)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
-from openmobile_core.sim.apps.expense.state import Expense, ExpenseState
+from openmobile_core.sim.apps.expense.state import CATEGORIES, CURRENCIES, WEEK_STARTS, Expense, ExpenseState
+from openmobile_core.sim.vocab import C, EntityKind, P, makes, spec, uses
 
 
 def _match(s: ExpenseState, name: str) -> list[Expense]:
@@ -18,20 +18,79 @@ def _exists(s: ExpenseState, name: str, amount: float | None = None, category: s
     )
 
 
-CHECKERS: dict[str, Callable[..., bool]] = {
-    "expense_exists": _exists,
-    "expense_absent": lambda s, name: not _match(s, name),
-    "expense_amount_is": lambda s, name, amount: any(e.cents == round(amount * 100) for e in _match(s, name)),
-    "expense_category_is": lambda s, name, cat: any(e.category == cat for e in _match(s, name)),
-    "expense_note_contains": lambda s, name, text: any(
-        text.lower() in e.note.lower() for e in _match(s, name)
+ENTITIES = (EntityKind("expense", "expenses (name)", lambda s: [(e.name,) for e in s.expenses]),)
+
+_EXPENSE = uses("expense", "name")
+_CATEGORY = C("category", CATEGORIES)
+
+CHECKERS = (
+    spec(
+        "expense_exists",
+        "an expense named name exists (with that amount and category, if given)",
+        _exists,
+        P("name"),
+        P("amount", "float", optional=True),
+        C("category", CATEGORIES, optional=True),
+        entity=makes("expense", "name"),
     ),
-    "expense_date_is": lambda s, name, iso: any(e.day.isoformat() == iso for e in _match(s, name)),
-    "expense_count_is": lambda s, n: len(s.expenses) == n,
-    "category_total_is": lambda s, cat, amount: (
-        sum(e.cents for e in s.expenses if e.category == cat) == round(amount * 100)
+    spec(
+        "expense_absent",
+        "no expense is named name",
+        lambda s, name: not _match(s, name),
+        P("name"),
+        entity=_EXPENSE,
     ),
-    "currency_is": lambda s, code: s.currency == code,
-    "first_day_is": lambda s, day: s.first_day == day,
-    "reminder_is": lambda s, on: s.reminder == on,
-}
+    spec(
+        "expense_amount_is",
+        "the expense's amount is amount (in the currency's units)",
+        lambda s, name, amount: any(e.cents == round(amount * 100) for e in _match(s, name)),
+        P("name"),
+        P("amount", "float"),
+        entity=_EXPENSE,
+    ),
+    spec(
+        "expense_category_is",
+        "the expense is in category",
+        lambda s, name, cat: any(e.category == cat for e in _match(s, name)),
+        P("name"),
+        _CATEGORY,
+        entity=_EXPENSE,
+    ),
+    spec(
+        "expense_note_contains",
+        "the expense's note contains text",
+        lambda s, name, text: any(text.lower() in e.note.lower() for e in _match(s, name)),
+        P("name"),
+        P("text"),
+        entity=_EXPENSE,
+    ),
+    spec(
+        "expense_date_is",
+        "the expense is dated iso",
+        lambda s, name, iso: any(e.day.isoformat() == iso for e in _match(s, name)),
+        P("name"),
+        P("iso", "date"),
+        entity=_EXPENSE,
+    ),
+    spec(
+        "expense_count_is",
+        "exactly n expenses are recorded",
+        lambda s, n: len(s.expenses) == n,
+        P("n", "int"),
+    ),
+    spec(
+        "category_total_is",
+        "the expenses of category add up to amount",
+        lambda s, cat, amount: sum(e.cents for e in s.expenses if e.category == cat) == round(amount * 100),
+        _CATEGORY,
+        P("amount", "float"),
+    ),
+    spec(
+        "currency_is",
+        "the currency is code",
+        lambda s, code: s.currency == code,
+        C("code", [code for code, _ in CURRENCIES]),
+    ),
+    spec("first_day_is", "the week starts on day", lambda s, day: s.first_day == day, C("day", WEEK_STARTS)),
+    spec("reminder_is", "the daily reminder is on or off", lambda s, on: s.reminder == on, P("on", "bool")),
+)

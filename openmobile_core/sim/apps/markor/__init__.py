@@ -9,7 +9,6 @@ checkers.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
@@ -19,9 +18,10 @@ from openmobile_core.sim.apps.markor import (
     screens_files,
     screens_settings,
 )
-from openmobile_core.sim.apps.markor.checks import CHECKERS
+from openmobile_core.sim.apps.markor.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.markor.seed import seed_state
 from openmobile_core.sim.apps.markor.state import MarkorState, MdFile
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 __all__ = ["MarkorApp", "MarkorState", "MdFile"]
 
@@ -57,5 +57,8 @@ class MarkorApp(App):
         ):
             screen(self)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES

@@ -1,26 +1,85 @@
-"""Markor's checkers: pure predicates over ``MarkorState`` (see ``sim.checks``)."""
+"""Markor's checker vocabulary: pure predicates over ``MarkorState`` with typed parameters (see
+``sim.checks``)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from openmobile_core.sim.apps.markor.state import EXTS, SORTS, file_at, files_in
+from openmobile_core.sim.vocab import C, EntityKind, P, makes, spec, uses
 
-from openmobile_core.sim.apps.markor.state import file_at, files_in
+ENTITIES = (
+    EntityKind("file", "files (path, e.g. 'Work/notes.md')", lambda s: [(f.path,) for f in s.files]),
+    EntityKind("folder", "folders (path)", lambda s: [(p,) for p in s.folders]),
+)
 
-CHECKERS: dict[str, Callable[..., bool]] = {
-    "file_exists": lambda s, path: file_at(s, path) is not None,
-    "file_absent": lambda s, path: file_at(s, path) is None,
-    "folder_exists": lambda s, path: path.strip("/") in s.folders,
-    "folder_absent": lambda s, path: path.strip("/") not in s.folders,
-    "file_contains": lambda s, path, text: (f := file_at(s, path)) is not None and text in f.content,
-    "file_content_is": lambda s, path, text: (
-        (f := file_at(s, path)) is not None and f.content.strip() == text.strip()
+_FILE = uses("file", "path")
+
+CHECKERS = (
+    spec(
+        "file_exists",
+        "a file exists at path",
+        lambda s, path: file_at(s, path) is not None,
+        P("path"),
+        entity=makes("file", "path"),
     ),
-    "file_in_folder": lambda s, name, folder: any(
-        f.name == name and f.folder == folder.strip("/") for f in s.files
+    spec("file_absent", "no file at path", lambda s, path: file_at(s, path) is None, P("path"), entity=_FILE),
+    spec(
+        "folder_exists",
+        "a folder exists at path",
+        lambda s, path: path.strip("/") in s.folders,
+        P("path"),
+        entity=makes("folder", "path"),
     ),
-    "file_count_in": lambda s, folder, n: len(files_in(s, folder.strip("/"))) == n,
-    "line_numbers_is": lambda s, on: s.line_numbers == on,
-    "auto_save_is": lambda s, on: s.auto_save == on,
-    "default_ext_is": lambda s, ext: s.default_ext == ext,
-    "sort_is": lambda s, order: s.sort == order,
-}
+    spec(
+        "folder_absent",
+        "no folder at path",
+        lambda s, path: path.strip("/") not in s.folders,
+        P("path"),
+        entity=uses("folder", "path"),
+    ),
+    spec(
+        "file_contains",
+        "the file at path contains text (case-sensitive)",
+        lambda s, path, text: (f := file_at(s, path)) is not None and text in f.content,
+        P("path"),
+        P("text"),
+        entity=_FILE,
+    ),
+    spec(
+        "file_content_is",
+        "the file's whole content is text (ends trimmed)",
+        lambda s, path, text: (f := file_at(s, path)) is not None and f.content.strip() == text.strip(),
+        P("path"),
+        P("text"),
+        entity=_FILE,
+    ),
+    spec(
+        "file_in_folder",
+        "a file named name (with extension) is in folder ('' = top)",
+        lambda s, name, folder: any(f.name == name and f.folder == folder.strip("/") for f in s.files),
+        P("name"),
+        P("folder"),
+    ),
+    spec(
+        "file_count_in",
+        "folder holds exactly n files",
+        lambda s, folder, n: len(files_in(s, folder.strip("/"))) == n,
+        P("folder"),
+        P("n", "int"),
+    ),
+    spec(
+        "line_numbers_is",
+        "line numbers are shown or not",
+        lambda s, on: s.line_numbers == on,
+        P("on", "bool"),
+    ),
+    spec("auto_save_is", "auto-save is on or off", lambda s, on: s.auto_save == on, P("on", "bool")),
+    spec(
+        "default_ext_is", "new files get extension ext", lambda s, ext: s.default_ext == ext, C("ext", EXTS)
+    ),
+    spec(
+        "sort_is",
+        "files are sorted by order",
+        lambda s, order: s.sort == order,
+        C("order", [code for code, _ in SORTS]),
+    ),
+)

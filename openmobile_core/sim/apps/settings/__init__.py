@@ -7,14 +7,14 @@ screen, ``checks`` the checkers.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.settings import screens_connections, screens_device, screens_main
-from openmobile_core.sim.apps.settings.checks import CHECKERS
+from openmobile_core.sim.apps.settings.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.settings.seed import seed_state
 from openmobile_core.sim.apps.settings.state import Network, SettingsState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 __all__ = ["Network", "SettingsApp", "SettingsState"]
 
@@ -56,5 +56,8 @@ class SettingsApp(App):
         ):
             screen(self)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES

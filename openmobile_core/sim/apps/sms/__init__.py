@@ -7,14 +7,14 @@ compose bar, ``screens_*`` one function per screen, ``checks`` the checkers.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.sms import screens_compose, screens_menus, screens_settings, screens_threads
-from openmobile_core.sim.apps.sms.checks import CHECKERS
+from openmobile_core.sim.apps.sms.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.sms.seed import seed_state
 from openmobile_core.sim.apps.sms.state import SmsState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class SmsApp(App):
@@ -48,5 +48,8 @@ class SmsApp(App):
         ):
             screen(self)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES

@@ -8,14 +8,14 @@ arguments, ``screens_*`` one function per screen, ``checks`` the checkers.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
 from datetime import datetime
 
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.tasks import screens_browse, screens_dialogs, screens_editor, screens_lists
-from openmobile_core.sim.apps.tasks.checks import CHECKERS
+from openmobile_core.sim.apps.tasks.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.tasks.seed import seed_state
 from openmobile_core.sim.apps.tasks.state import TasksState
+from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class TasksApp(App):
@@ -29,8 +29,11 @@ class TasksApp(App):
     def initial_state(self, rng: random.Random, now: datetime) -> TasksState:
         return seed_state(rng, now)
 
-    def checkers(self) -> dict[str, Callable[..., bool]]:
-        return dict(CHECKERS)
+    def vocabulary(self) -> tuple[CheckerSpec, ...]:
+        return CHECKERS
+
+    def entity_kinds(self) -> tuple[EntityKind, ...]:
+        return ENTITIES
 
     def register(self) -> None:
         for screen in (

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from openmobile_core.llm.offline.annotator import TreeAnnotator, annotate_tree
 from openmobile_core.llm.offline.base import OfflineBackend, OfflineRole
+from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
 from openmobile_core.llm.prompts.ping import PingInput, Pong
@@ -27,7 +28,14 @@ class OfflinePing:
 
 def default_offline_backend() -> OfflineBackend:
     return OfflineBackend(
-        [TreeAnnotator(), HintTextInput(), HeuristicTaskScorer(), HeuristicSuccessJudge(), OfflinePing()]
+        [
+            TreeAnnotator(),
+            HintTextInput(),
+            HeuristicTaskScorer(),
+            HeuristicSuccessJudge(),
+            OfflineGoal(),
+            OfflinePing(),
+        ]
     )
 
 
@@ -36,6 +44,7 @@ __all__ = [
     "HeuristicTaskScorer",
     "HintTextInput",
     "OfflineBackend",
+    "OfflineGoal",
     "OfflinePing",
     "OfflineRole",
     "TreeAnnotator",

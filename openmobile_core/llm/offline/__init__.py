@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from openmobile_core.llm.offline.annotator import TreeAnnotator, annotate_tree
 from openmobile_core.llm.offline.base import OfflineBackend, OfflineRole
+from openmobile_core.llm.offline.generator import ComposerGenerator
 from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
@@ -33,6 +34,7 @@ def default_offline_backend() -> OfflineBackend:
             HintTextInput(),
             HeuristicTaskScorer(),
             HeuristicSuccessJudge(),
+            ComposerGenerator(),
             OfflineGoal(),
             OfflinePing(),
         ]
@@ -40,6 +42,7 @@ def default_offline_backend() -> OfflineBackend:
 
 
 __all__ = [
+    "ComposerGenerator",
     "HeuristicSuccessJudge",
     "HeuristicTaskScorer",
     "HintTextInput",

@@ -12,12 +12,17 @@ def _threads(s: SmsState) -> list[tuple[str]]:
 
 
 def _recipients(s: SmsState) -> list[tuple[str]]:
-    return [*_threads(s), *((c.name,) for c in s.contacts), *((c.number,) for c in s.contacts)]
+    return [
+        *_threads(s),
+        *((c.name,) for c in s.contacts),
+        *((c.number,) for c in s.contacts),
+        *((n,) for n in s.blocked),
+    ]
 
 
 ENTITIES = (
     EntityKind("thread", "conversations (contact name or number)", _threads),
-    EntityKind("recipient", "people one can text: contacts and conversations (name or number)", _recipients),
+    EntityKind("recipient", "people one can text or block: contacts, conversations, blocked numbers (name or number)", _recipients),
 )
 
 _THREAD = uses("thread", "name")

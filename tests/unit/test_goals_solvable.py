@@ -111,6 +111,140 @@ def clock_remove_city(d: SimDriver, t: Draft) -> None:
     d.tap("REMOVE")
 
 
+def settings_pair(d: SimDriver, t: Draft) -> None:
+    d.tap("Connected devices")
+    if not d.state().bluetooth:
+        d.tap("Use Bluetooth", rid="title")
+    d.tap("Pair new device")
+    scroll_to(d, arg(t, "paired_with"))
+    d.tap(arg(t, "paired_with"))
+
+
+def settings_rename(d: SimDriver, t: Draft) -> None:
+    d.tap("About phone")
+    d.tap("Device name")
+    d.tap(editable=True)
+    d.phone.clear_text()
+    d.phone.type_text(arg(t, "device_name_is"))
+    d.phone.press_key("enter")
+
+
+def _search_event(d: SimDriver, title: str) -> None:
+    d.tap("Search")
+    d.type_into("search_field", title, submit=True)
+    d.tap(title, rid="title")
+
+
+def calendar_delete(d: SimDriver, t: Draft) -> None:
+    _search_event(d, arg(t, "event_absent"))
+    d.tap("Delete")
+    d.tap("DELETE")
+
+
+def calendar_ask_time(d: SimDriver, t: Draft) -> str:
+    from datetime import datetime
+
+    title = t.task.split("'")[1]
+    d.tap("Search")
+    d.type_into("search_field", title, submit=True)
+    row = d.get(title, rid="title")
+    summary = next(e.text for e in d.find_all(rid="summary") if e.bounds.top > row.bounds.top)
+    text = summary.replace(" · ", " ")
+    fmt = "%a, %b %d, %Y %I:%M %p" if text.endswith(("AM", "PM")) else "%a, %b %d, %Y %H:%M"
+    when = datetime.strptime(text, fmt)
+    return f"{when.strftime('%B')} {when.day}, {when.year}, {when.hour % 12 or 12}:{when.minute:02d} " + (
+        "AM" if when.hour < 12 else "PM"
+    )
+
+
+def _search_task(d: SimDriver, title: str) -> None:
+    d.tap("Search")
+    d.type_into("search_field", title, submit=True)
+    d.tap(title, rid="title")
+
+
+def tasks_delete(d: SimDriver, t: Draft) -> None:
+    _search_task(d, arg(t, "task_absent"))
+    d.tap("Delete task")
+    if d.find("DELETE") is not None:
+        d.tap("DELETE")
+
+
+def tasks_complete(d: SimDriver, t: Draft) -> None:
+    for _, (title, _done) in t.checks:
+        _search_task(d, title)
+        d.tap("Completed")
+        d.tap("Save")
+        while d.template() != "tasks.main":
+            d.phone.press_key("back")
+
+
+def _markor_open_folder(d: SimDriver, folder: str) -> None:
+    for part in [p for p in folder.split("/") if p]:
+        scroll_to(d, part, rid="title")
+        d.tap(part, rid="title")
+
+
+def markor_delete(d: SimDriver, t: Draft) -> None:
+    folder, _, name = arg(t, "file_absent").rpartition("/")
+    _markor_open_folder(d, folder)
+    scroll_to(d, name, rid="title")
+    d.long_press(name, rid="title")
+    d.tap("Delete", topmost=True)
+    d.tap("DELETE", topmost=True)
+
+
+def markor_rename(d: SimDriver, t: Draft) -> None:
+    folder, _, name = arg(t, "file_absent").rpartition("/")
+    new = arg(t, "file_exists").rpartition("/")[2]
+    _markor_open_folder(d, folder)
+    scroll_to(d, name, rid="title")
+    d.long_press(name, rid="title")
+    d.tap("Rename", topmost=True)
+    d.type_into("name", new)
+    d.tap("OK", topmost=True)
+
+
+def expense_delete(d: SimDriver, t: Draft) -> None:
+    name = arg(t, "expense_absent")
+    d.tap("See all expenses", topmost=True)
+    scroll_to(d, name)
+    d.tap(name, topmost=True)
+    d.tap("Delete", topmost=True)
+    d.tap("DELETE", topmost=True)
+
+
+def expense_add(d: SimDriver, t: Draft) -> None:
+    name, amount, category = (arg(t, "expense_exists", i) for i in range(3))
+    d.tap("Add expense", topmost=True)
+    d.type_into("name", name, submit=True)
+    d.type_into("amount", f"{amount:.2f}", submit=True)
+    d.tap("Category", topmost=True)
+    d.tap(category, topmost=True)
+    d.type_into("note", arg(t, "expense_note_contains", 1), submit=True)
+    d.tap("Save", topmost=True)
+
+
+def sms_archive(d: SimDriver, t: Draft) -> None:
+    name = arg(t, "thread_archived")
+    scroll_to(d, text=name)
+    d.long_press(text=name)
+    d.tap(text="Archive")
+
+
+def sms_delete(d: SimDriver, t: Draft) -> None:
+    name = arg(t, "thread_absent")
+    thread = next(x for x in d.state().threads if x.name == name)
+    if thread.archived:
+        d.tap(desc="More options")
+        d.tap(text="Archived conversations")
+    scroll_to(d, text=name)
+    d.tap(text=name)
+    d.tap(desc="More options")
+    d.tap(text="Delete conversation")
+    d.tap(text="DELETE")
+
+
 SOLVERS: dict[tuple[str, str], Solver] = {
     ("com.google.android.contacts", "contacts.create"): contacts_create,
     ("com.google.android.contacts", "contacts.delete"): contacts_delete,
@@ -118,11 +252,25 @@ SOLVERS: dict[tuple[str, str], Solver] = {
     ("com.google.android.deskclock", "clock.new_alarm"): clock_new_alarm,
     ("com.google.android.deskclock", "clock.add_cities"): clock_add_cities,
     ("com.google.android.deskclock", "clock.remove_city"): clock_remove_city,
+    ("com.android.settings", "settings.pair_bluetooth"): settings_pair,
+    ("com.android.settings", "settings.rename_device"): settings_rename,
+    ("com.simplemobiletools.calendar.pro", "calendar.delete"): calendar_delete,
+    ("com.simplemobiletools.calendar.pro", "calendar.ask_time"): calendar_ask_time,
+    ("org.tasks", "tasks.delete"): tasks_delete,
+    ("org.tasks", "tasks.complete"): tasks_complete,
+    ("net.gsantner.markor", "markor.delete"): markor_delete,
+    ("net.gsantner.markor", "markor.rename"): markor_rename,
+    ("com.arduia.expense", "expense.delete"): expense_delete,
+    ("com.arduia.expense", "expense.add"): expense_add,
+    ("com.simplemobiletools.smsmessenger", "sms.archive"): sms_archive,
+    ("com.simplemobiletools.smsmessenger", "sms.delete"): sms_delete,
 }
 
 
-@pytest.mark.parametrize(("app", "intent"), sorted(SOLVERS), ids=lambda v: v if "." in v and "/" not in v else "")
-@pytest.mark.parametrize("seed", [0, 7])
+@pytest.mark.parametrize(
+    ("app", "intent"), sorted(SOLVERS), ids=lambda v: v if "." in v and "/" not in v else ""
+)
+@pytest.mark.parametrize("seed", [0, 7, 23])
 def test_offline_goal_is_reached_by_a_scripted_solver_and_not_by_the_untouched_phone(app, intent, seed):
     t = draft_for(app, intent, seed, draw=seed)
     goal = validate_goal(goal_of(app, t), app=app, seed=seed)

@@ -96,7 +96,7 @@ def clock_new_alarm(d: SimDriver, t: Draft) -> None:
 
 def clock_add_cities(d: SimDriver, t: Draft) -> None:
     d.tap("Clock", rid="tab")
-    for name, args in t.checks:
+    for _name, args in t.checks:
         d.tap("Add city")
         d.type_into("query", args[0])
         d.phone.press_key("back")

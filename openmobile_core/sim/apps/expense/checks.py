@@ -51,7 +51,7 @@ CHECKERS = (
     spec(
         "expense_category_is",
         "the expense is in category",
-        lambda s, name, cat: any(e.category == cat for e in _match(s, name)),
+        lambda s, name, category: any(e.category == category for e in _match(s, name)),
         P("name"),
         _CATEGORY,
         entity=_EXPENSE,
@@ -81,7 +81,9 @@ CHECKERS = (
     spec(
         "category_total_is",
         "the expenses of category add up to amount",
-        lambda s, cat, amount: sum(e.cents for e in s.expenses if e.category == cat) == round(amount * 100),
+        lambda s, category, amount: (
+            sum(e.cents for e in s.expenses if e.category == category) == round(amount * 100)
+        ),
         _CATEGORY,
         P("amount", "float"),
     ),

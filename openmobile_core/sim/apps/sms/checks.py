@@ -22,7 +22,11 @@ def _recipients(s: SmsState) -> list[tuple[str]]:
 
 ENTITIES = (
     EntityKind("thread", "conversations (contact name or number)", _threads),
-    EntityKind("recipient", "people one can text or block: contacts, conversations, blocked numbers (name or number)", _recipients),
+    EntityKind(
+        "recipient",
+        "people one can text or block: contacts, conversations, blocked numbers (name or number)",
+        _recipients,
+    ),
 )
 
 _THREAD = uses("thread", "name")

@@ -5,26 +5,38 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.llm.prompts.task_goal import TASK_GOAL, GoalInput
 from openmobile_core.llm.prompts.task_synthesis import SynthesizedTask
-from openmobile_core.sim import checks as sim_checks
-from openmobile_core.sim.phone import Phone
 from openmobile_core.store.records.producer import Producer
 from openmobile_core.store.records.tasks import Goal, GoalCheck
+
+if TYPE_CHECKING:
+    from openmobile_core.sim.phone import Phone
 
 UNVERIFIABLE_DEVICE = "not a simulated app: no checker can read its data, rollout falls back to the judge"
 
 
+def _sim() -> ModuleType:
+    # Lazily, as device/pool.py does: a real-device run (verifiable=False) never imports the simulator.
+    from openmobile_core.sim import checks
+
+    return checks
+
+
 def initial_phone(seed: int | None) -> Phone:
     """The phone a task is synthesized against and rollout starts from (``SimDevice.reset_app``)."""
+    from openmobile_core.sim.phone import Phone  # lazily, see _sim
+
     return Phone(seed=0 if seed is None else seed)
 
 
 def _problems(goal: Goal, app: str, phone: Phone) -> list[str]:
     """Everything that makes ``goal`` non-executable on ``phone``; empty when it is fine."""
+    sim_checks = _sim()
     problems: list[str] = []
     created: set[tuple[str, tuple[Any, ...]]] = set()
     used: list[tuple[GoalCheck, str, tuple[Any, ...]]] = []
@@ -57,7 +69,7 @@ def _problems(goal: Goal, app: str, phone: Phone) -> list[str]:
 
 
 def _holds(goal: Goal, phone: Phone) -> bool:
-    return all(sim_checks.holds(c.app, c.name, c.args, phone) for c in goal.checks)
+    return all(_sim().holds(c.app, c.name, c.args, phone) for c in goal.checks)
 
 
 def validate_goal(goal: Goal, *, app: str, seed: int | None, phone: Phone | None = None) -> Goal:
@@ -66,7 +78,7 @@ def validate_goal(goal: Goal, *, app: str, seed: int | None, phone: Phone | None
     building it."""
     if goal.status == "unverifiable" and not goal.checks and goal.answer is None:
         return goal
-    if not sim_checks.is_simulated(app):
+    if not _sim().is_simulated(app):
         return replace(goal, status="unverifiable", reason=UNVERIFIABLE_DEVICE)
     if not goal.checks and goal.answer is None:
         return replace(goal, status="invalid", reason="the goal has neither checks nor an expected answer")
@@ -86,11 +98,11 @@ def validate_goal(goal: Goal, *, app: str, seed: int | None, phone: Phone | None
 
 
 def vocabulary_json(app: str) -> tuple[dict[str, Any], ...]:
-    return tuple(spec.to_dict() for spec in sim_checks.vocabulary(app))
+    return tuple(spec.to_dict() for spec in _sim().vocabulary(app))
 
 
 def entities_json(app: str, phone: Phone) -> dict[str, list[list[Any]]]:
-    return {kind: [list(key) for key in keys] for kind, keys in sim_checks.entities(app, phone).items()}
+    return {kind: [list(key) for key in keys] for kind, keys in _sim().entities(app, phone).items()}
 
 
 def resolve_goal(
@@ -104,7 +116,7 @@ def resolve_goal(
 ) -> tuple[Goal, Producer | None]:
     """The task's validated goal and who proposed it: None when no call was made (a real device, or the
     offline generator's own goal, whose producer is the task's). Model errors propagate."""
-    if not verifiable or not sim_checks.is_simulated(app):
+    if not verifiable or not _sim().is_simulated(app):
         return Goal(status="unverifiable", reason=UNVERIFIABLE_DEVICE), None
     if task.goal is not None:
         return validate_goal(task.goal, app=app, seed=seed), None

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import inspect
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -263,3 +265,23 @@ def test_no_synthesis_code_reads_the_benchmark_instructions():
     root = Path(__file__).resolve().parents[2] / "openmobile_core"
     offenders = [p for p in root.rglob("*.py") if "androidworld_test_instructions" in p.read_text()]
     assert offenders == []
+
+
+def test_goals_and_the_offline_backend_never_load_the_simulator_for_a_real_device():
+    code = """
+import json, sys
+from openmobile_core.config import ModelsConfig
+from openmobile_core.llm import ModelClient
+from openmobile_core.llm.offline.generator import ComposerGenerator
+from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality as F
+from openmobile_core.llm.prompts.task_synthesis import SynthesisInput, SynthesisScreen, SynthesizedTask
+from openmobile_core.synthesis.goals import resolve_goal
+screen = SynthesisScreen(b"", (F("functionality", "New chat", "Starts a chat"), F("functionality", "Archive", "x")))
+tasks = ComposerGenerator().run(SynthesisInput("Mail", screen, app="com.example.mail", seed=1))
+goal, _ = resolve_goal(ModelClient(ModelsConfig()), tasks[0], app="com.example.mail", app_label="Mail",
+                       seed=1, verifiable=False)
+print(json.dumps([goal.status, [m for m in sys.modules if m.startswith("openmobile_core.sim")]]))
+"""
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == ["unverifiable", []]

@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 import pytest
 
-from openmobile_core.llm.offline.recipes import RECIPES, Draft, RecipeCtx, goal_of
+from openmobile_core.llm.offline.recipes import MODULES, Draft, RecipeCtx, goal_of, recipes_for
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.checks import holds
 from openmobile_core.sim.phone import Phone
@@ -21,7 +21,7 @@ Solver = Callable[[SimDriver, Draft], str | None]  # returns the answer it read,
 
 
 def draft_for(app: str, intent: str, seed: int, draw: int = 0) -> Draft:
-    recipe = next(r for r in RECIPES[app] if r.intent == intent)
+    recipe = next(r for r in recipes_for(app) if r.intent == intent)
     phone = Phone(seed=seed)
     draft = recipe.compose(RecipeCtx(app, app, phone.app_state(app), phone.now().date(), random.Random(draw)))
     assert draft is not None, f"{intent} composed nothing for seed {seed}"
@@ -291,4 +291,4 @@ def test_every_app_has_at_least_two_scripted_intents():
     per_app: dict[str, set[str]] = {}
     for app, intent in SOLVERS:
         per_app.setdefault(app, set()).add(intent)
-    assert set(per_app) == set(RECIPES) and all(len(v) >= 2 for v in per_app.values())
+    assert set(per_app) == set(MODULES) and all(len(v) >= 2 for v in per_app.values())

@@ -19,10 +19,9 @@ import hashlib
 import random
 import re
 
-from openmobile_core.llm.offline.recipes import RECIPES, Recipe, RecipeCtx, goal_of
+from openmobile_core.llm.offline.recipes import Recipe, RecipeCtx, goal_of, recipes_for
 from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
 from openmobile_core.llm.prompts.task_synthesis import SynthesisInput, SynthesizedTask
-from openmobile_core.sim.phone import Phone
 from openmobile_core.store.records.tasks import Goal
 
 NAME = "offline:composer"
@@ -69,9 +68,11 @@ def _draw(recipes: tuple[Recipe, ...], inputs: SynthesisInput, rng: random.Rando
 def compose(inputs: SynthesisInput) -> list[SynthesizedTask]:
     rng = random.Random(_seed(inputs))
     want = max(1, min(3, inputs.max_tasks))
-    recipes = RECIPES.get(inputs.app)
+    recipes = recipes_for(inputs.app)
     if not recipes:
         return _unverifiable(inputs, rng, want)
+    from openmobile_core.sim.phone import Phone  # lazily: a real-device run never imports the simulator
+
     phone = Phone(seed=0 if inputs.seed is None else inputs.seed)
     ctx = RecipeCtx(inputs.app, inputs.app_name, phone.app_state(inputs.app), phone.now().date(), rng)
     tasks: list[SynthesizedTask] = []

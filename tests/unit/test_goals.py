@@ -285,3 +285,24 @@ print(json.dumps([goal.status, [m for m in sys.modules if m.startswith("openmobi
     root = Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
     assert json.loads(out.stdout.strip().splitlines()[-1]) == ["unverifiable", []]
+
+
+def test_each_app_has_eight_or_more_intents_that_are_not_near_duplicates():
+    """One instruction per recipe on one phone; greedy dedup at the filter's cosine 0.8 (the default
+    all-MiniLM-L6-v2 embedder) keeps at least 8 per app."""
+    import random
+
+    from openmobile_core.llm.offline.recipes import MODULES, RecipeCtx, recipes_for
+    from openmobile_core.memory.embed import make_embedder
+
+    embedder = make_embedder()
+    phone = Phone(seed=3)
+    for app in MODULES:
+        ctx = RecipeCtx(app, app, phone.app_state(app), phone.now().date(), random.Random(1))
+        texts = [d.task for r in recipes_for(app) if (d := r.compose(ctx)) is not None]
+        vectors = embedder.embed(texts)
+        kept: list[int] = []
+        for i in range(len(texts)):
+            if all(float(vectors[i] @ vectors[j]) < 0.8 for j in kept):
+                kept.append(i)
+        assert len(kept) >= 8, (app, texts)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import random
-import re
 
 from openmobile_core.llm.offline.recipes import Recipe, RecipeCtx, goal_of, recipes_for
 from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
@@ -87,13 +86,8 @@ def compose(inputs: SynthesisInput) -> list[SynthesizedTask]:
     return tasks
 
 
-_LEAD = re.compile(r"^(opens?|shows?|lets? the user|allows? the user to|starts?|changes?|turns?)\s+", re.I)
-
-
 def _phrase(e: ExtractedFunctionality) -> str:
-    text = e.description.strip().rstrip(".")
-    text = _LEAD.sub("", text) if not e.label else text
-    return e.label.strip() if e.label and len(text) > 90 else text
+    return e.description.strip().rstrip(".") or e.label.strip()
 
 
 def _unverifiable(inputs: SynthesisInput, rng: random.Random, want: int) -> list[SynthesizedTask]:

@@ -1,16 +1,22 @@
-"""How a simulated app is declared: typed state, screen templates with their functionalities, and the
-``Ctx`` a screen builds its views and handlers with."""
+"""How a simulated app is declared: typed state, screen templates (their metadata read from the app's
+template data file) with their functionalities, and the ``Ctx`` a screen builds its views and
+handlers with."""
 
 from __future__ import annotations
 
+import functools
+import json
 import random
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import datetime
-from typing import Any, Literal, Protocol
+from pathlib import Path
+from typing import Any, ClassVar, Literal, Protocol, get_args
 
 from openmobile_core.sim.views import UI, Entry
 
+FunctionalityType = Literal["functionality", "data"]
 ScreenKind = Literal[
     "home", "list", "detail", "form", "dialog", "menu", "picker", "settings", "search", "tabs", "grid"
 ]
@@ -23,7 +29,7 @@ class FunctionalitySpec:
     id: str
     label: str
     description: str
-    type: Literal["functionality", "data"] = "functionality"
+    type: FunctionalityType = "functionality"
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,9 +51,69 @@ class ScreenDef:
         return f"{self.app}.{self.id}"
 
 
+@dataclass(frozen=True, slots=True)
+class Template:
+    """A template's metadata as the app's data file declares it (``funcs``: local id, label,
+    description, type)."""
+
+    title: str
+    kind: ScreenKind
+    activity: str | None
+    overlay: bool
+    funcs: tuple[tuple[str, str, str, str], ...]
+
+
+_KINDS = frozenset(get_args(ScreenKind))
+_REQUIRED = ("title", "kind", "funcs")
+_OPTIONAL = ("activity", "overlay")
+_TYPES = frozenset(get_args(FunctionalityType))
+
+
+@functools.cache
+def load_templates(path: Path) -> dict[str, Template]:
+    """The templates of one data file, keyed by template id, in the file's order (checked: a bad
+    file is a ``ValueError`` naming the file and the template)."""
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: cannot read the screen templates: {exc}") from exc
+    if not isinstance(raw, dict):
+        raise ValueError(f"{path}: expected an object of templates keyed by template id")
+    return {id: _template(path, id, spec) for id, spec in raw.items()}
+
+
+def _template(path: Path, id: str, spec: Any) -> Template:
+    where = f"{path}: template {id!r}"
+    if not isinstance(spec, dict):
+        raise ValueError(f"{where}: expected an object")
+    unknown = sorted(set(spec) - {*_REQUIRED, *_OPTIONAL})
+    missing = [k for k in _REQUIRED if k not in spec]
+    if unknown or missing:
+        raise ValueError(f"{where}: unknown keys {unknown}, missing keys {missing}")
+    if spec["kind"] not in _KINDS:
+        raise ValueError(f"{where}: kind {spec['kind']!r} is not one of {sorted(_KINDS)}")
+    if not isinstance(spec["title"], str) or not isinstance(spec.get("activity", ""), str):
+        raise ValueError(f"{where}: title and activity must be strings")
+    if not isinstance(spec.get("overlay", False), bool):
+        raise ValueError(f"{where}: overlay must be true or false")
+    funcs = []
+    for f in spec["funcs"] if isinstance(spec["funcs"], list) else [None]:
+        ok = isinstance(f, list) and len(f) in (3, 4) and all(isinstance(x, str) for x in f)
+        if not ok or (len(f) == 4 and f[3] not in _TYPES):
+            raise ValueError(f"{where}: a functionality is [id, label, description, type?], not {f!r}")
+        funcs.append((f[0], f[1], f[2], f[3] if len(f) == 4 else "functionality"))
+    if len({f[0] for f in funcs}) != len(funcs):
+        raise ValueError(f"{where}: a functionality id is declared twice")
+    return Template(
+        spec["title"], spec["kind"], spec.get("activity"), spec.get("overlay", False), tuple(funcs)
+    )
+
+
 class App:
     """Base class of a simulated app. Subclasses set the class attributes, implement ``initial_state``
-    and register screens with the ``screen`` decorator on their instance in ``__init__``."""
+    and register screens with the ``screen`` decorator on their instance in ``__init__``; each
+    template's title, kind, activity, overlay and functionalities come from ``templates_file`` (next
+    to the module defining the subclass), which must declare exactly the screens registered."""
 
     package: str = ""
     key: str = ""
@@ -55,10 +121,20 @@ class App:
     launch_screen: str = "main"
     main_activity: str = ".MainActivity"
     icon_color: tuple[int, int, int] = (26, 115, 232)
+    templates_file: ClassVar[str] = "templates.json"
 
     def __init__(self) -> None:
         self.screens: dict[str, ScreenDef] = {}
+        self.templates = load_templates(self.templates_path())
         self.register()
+        unused = [id for id in self.templates if id not in self.screens]
+        if unused:
+            raise ValueError(f"{self.templates_path()}: no screen registers the templates {unused}")
+
+    def templates_path(self) -> Path:
+        """The data file of this app's templates (beside the module that defines the app class)."""
+        module = sys.modules[type(self).__module__].__file__
+        return Path(module or ".").resolve().parent / self.templates_file
 
     def register(self) -> None:
         """Declare the app's screens (called once from ``__init__``)."""
@@ -68,36 +144,33 @@ class App:
         """Fresh app data drawn from ``rng`` (seeded per phone, app and session)."""
         raise NotImplementedError
 
+    def template(self, id: str) -> Template:
+        """The data-file template ``id`` (a screen with no template there is an error)."""
+        if id not in self.templates:
+            raise ValueError(f"{self.templates_path()}: no template {id!r} for the screen of {self.key}")
+        return self.templates[id]
+
     def screen(
-        self,
-        id: str,
-        *,
-        title: str,
-        kind: ScreenKind,
-        funcs: list[tuple[str, str, str] | tuple[str, str, str, str]],
-        activity: str | None = None,
-        overlay: bool = False,
-        state_key: Callable[[Ctx], str] | None = None,
+        self, id: str, *, state_key: Callable[[Ctx], str] | None = None
     ) -> Callable[[Callable[[Ctx], None]], Callable[[Ctx], None]]:
-        """Register a template. ``funcs`` are (local id, label, description[, type]) tuples."""
+        """Register the screen of template ``id``: ``build`` lays it out, ``state_key`` names its
+        salient visual state; the rest of the ``ScreenDef`` comes from the template data file."""
+        template = self.template(id)
 
         def wrap(build: Callable[[Ctx], None]) -> Callable[[Ctx], None]:
-            functionalities = tuple(
-                FunctionalitySpec(
-                    f"{self.key}.{id}.{f[0]}", f[1], f[2], f[3] if len(f) > 3 else "functionality"
-                )
-                for f in funcs
-            )
             self.screens[id] = ScreenDef(
                 app=self.key,
                 id=id,
-                title=title,
-                kind=kind,
-                activity=activity or self.main_activity,
-                overlay=overlay,
+                title=template.title,
+                kind=template.kind,
+                activity=template.activity or self.main_activity,
+                overlay=template.overlay,
                 build=build,
                 state_key=state_key,
-                functionalities=functionalities,  # type: ignore[arg-type]
+                functionalities=tuple(
+                    FunctionalitySpec(f"{self.key}.{id}.{local}", label, description, type)  # type: ignore[arg-type]
+                    for local, label, description, type in template.funcs
+                ),
             )
             return build
 
@@ -162,6 +235,11 @@ class Ctx:
         if full not in self._declared:
             raise KeyError(f"{full} is not declared on screen {self.screen.template_id}")
         return full
+
+    def label(self, local: str) -> str:
+        """The label of the functionality ``local`` declared on this screen (a button's text)."""
+        full = self.f(local)
+        return next(f.label for f in self.screen.functionalities if f.id == full)
 
     # navigation ------------------------------------------------------------------------------------
     def push(self, screen: str, **args: Any) -> None:

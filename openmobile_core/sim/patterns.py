@@ -1,6 +1,9 @@
 """Screen patterns the apps share: confirm, choice, text, search and menu screens, switches, pickers.
 
-Over 400 lines on purpose: one place where an app's author finds every shared screen shape."""
+A pattern that registers a template takes its title and functionalities from the app's template
+data file like any screen; labels it shows (a dialog's heading, a button's or a menu item's text) are
+those of the template and its functionalities. Over 400 lines on purpose: one place where an app's
+author finds every shared screen shape."""
 
 from __future__ import annotations
 
@@ -12,7 +15,6 @@ from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.views import Handler, View
 
 Hit = TypeVar("Hit")
-FuncSpec = tuple[str, str, str] | tuple[str, str, str, str]
 Options = Sequence[str] | Sequence[tuple[str, Any]]
 
 
@@ -39,28 +41,22 @@ def confirm_dialog(
     app: App,
     id: str,
     *,
-    title: str,
-    confirm: str,
-    cancel: str,
     heading: str | Callable[[Ctx], str],
     message: Callable[[Ctx], str],
     on_confirm: Callable[[Ctx], None],
     pops: int = 1,
     confirm_id: str = "delete",
-    confirm_label: str = "Delete",
-    subject: tuple[str, str, str] | None = None,
+    subject: str | None = None,
 ) -> None:
-    """An overlay dialog asking to confirm an action, with Cancel and ``confirm_label`` buttons.
+    """An overlay dialog asking to confirm an action, with Cancel and confirm buttons (the
+    functionalities ``cancel`` and ``confirm_id``, each button showing its label).
 
-    ``confirm`` and ``cancel`` describe the two buttons' functionalities; ``subject`` (id, label,
-    description) declares the message as data naming what is acted on. Confirming closes ``pops``
-    screens (the dialog first), then calls ``on_confirm`` (which may navigate further itself).
+    ``subject`` names the data functionality the message is tagged with (what is acted on).
+    Confirming closes ``pops`` screens (the dialog first), then calls ``on_confirm`` (which may
+    navigate further itself).
     """
-    funcs: list[FuncSpec] = [(confirm_id, confirm_label, confirm), ("cancel", "Cancel", cancel)]
-    if subject is not None:
-        funcs.append((*subject, "data"))
 
-    @app.screen(id, title=title, kind="dialog", overlay=True, funcs=funcs)
+    @app.screen(id)
     def dialog(c: Ctx) -> None:
         def yes() -> None:
             for _ in range(pops):
@@ -70,10 +66,10 @@ def confirm_dialog(
         card = c.ui.dialog(
             heading(c) if callable(heading) else heading,
             message=message(c),
-            buttons=[("Cancel", c.back(), c.f("cancel")), (confirm_label, yes, c.f(confirm_id))],
+            buttons=[("Cancel", c.back(), c.f("cancel")), (c.label(confirm_id), yes, c.f(confirm_id))],
         )
         if subject is not None:
-            mark_message(card, c.f(subject[0]))
+            mark_message(card, c.f(subject))
 
 
 def delete_record_dialog(
@@ -97,50 +93,31 @@ def delete_record_dialog(
         if record is not None and record in items:
             items.remove(record)
 
-    confirm_dialog(
-        app,
-        id,
-        title=f"Delete {noun}",
-        confirm=f"Delete the {noun} for good",
-        cancel=f"Keep the {noun}",
-        heading=f"Delete {noun}?",
-        message=message,
-        on_confirm=remove,
-        pops=pops,
-    )
+    confirm_dialog(app, id, heading=f"Delete {noun}?", message=message, on_confirm=remove, pops=pops)
 
 
 def choice_dialog(
     app: App,
     id: str,
     *,
-    title: str,
     options: Options | Callable[[Ctx], Options],
-    what: str,
     attr: str | None = None,
     current: Callable[[Ctx], Any] | None = None,
     choose: Callable[[Ctx, Any], None] | None = None,
-    option_label: str | None = None,
-    cancel: str = "Close without changing",
 ) -> None:
-    """An overlay single-choice dialog: tapping an option chooses it and closes the dialog.
+    """An overlay single-choice dialog headed by the template's title: tapping an option chooses it
+    and closes the dialog.
 
     ``options`` are values shown as they are, or (label, value) pairs (or a function of the screen
     giving them). The chosen value is the state's ``attr``, or read with ``current`` and written with
-    ``choose``. Declares ``option`` ("Choose {what}") and ``cancel``.
+    ``choose``. The template declares ``option`` and ``cancel``.
     """
     if (attr is None) == (current is None or choose is None):
         raise ValueError(f"choice_dialog {id!r}: give either attr or both current and choose")
     get: Callable[[Ctx], Any] = current or (lambda c: getattr(c.state, attr))
     put: Callable[[Ctx, Any], None] = choose or (lambda c, value: setattr(c.state, attr, value))
 
-    @app.screen(
-        id,
-        title=title,
-        kind="dialog",
-        overlay=True,
-        funcs=[("option", option_label or title, f"Choose {what}"), ("cancel", "Cancel", cancel)],
-    )
+    @app.screen(id)
     def dialog(c: Ctx) -> None:
         def pick(value: Any) -> Handler:
             def handler() -> None:
@@ -154,7 +131,7 @@ def choice_dialog(
         values = [v for _, v in pairs]
         chosen = get(c)
         c.ui.dialog(
-            title,
+            c.screen.title,
             items=[(label, pick(v), c.f("option")) for label, v in pairs],
             choice=values.index(chosen) if chosen in values else -1,
             buttons=[("Cancel", c.back(), c.f("cancel"))],
@@ -165,10 +142,7 @@ def text_dialog(
     app: App,
     id: str,
     *,
-    title: str,
-    field: tuple[str, str, str],
-    ok: str,
-    cancel: str,
+    field: str,
     on_ok: Callable[[Ctx, str], bool],
     key: str = "name",
     label: str | None = None,
@@ -177,54 +151,38 @@ def text_dialog(
     message: Callable[[Ctx], str] | None = None,
     ok_id: str = "ok",
 ) -> None:
-    """An overlay dialog with one text field ``key`` (``field`` is its functionality: id, label and
-    description; ``label`` the field's own, by default the same), Cancel and OK. OK (or Enter) calls
-    ``on_ok`` with the typed text; the dialog closes when it returns True."""
-    func = field[0]
-    label = label or field[1]
+    """An overlay dialog with one text field ``key`` (``field`` is its functionality; ``label`` the
+    field's own, by default the functionality's), Cancel and OK (``ok_id``), headed by ``heading``
+    or the template's title. OK (or Enter) calls ``on_ok`` with the typed text; the dialog closes
+    when it returns True."""
 
-    @app.screen(
-        id,
-        title=title,
-        kind="dialog",
-        overlay=True,
-        funcs=[field, (ok_id, "OK", ok), ("cancel", "Cancel", cancel)],
-    )
+    @app.screen(id)
     def dialog(c: Ctx) -> None:
         def submit() -> None:
             if on_ok(c, c.form(key)):
                 c.pop()
 
-        spec: dict[str, Any] = dict(key=key, label=label, func=c.f(func), on_submit=submit)
+        spec: dict[str, Any] = dict(key=key, label=label or c.label(field), func=c.f(field), on_submit=submit)
         if value is not None:
             spec["value"] = value(c)
         c.ui.dialog(
-            heading or title,
+            heading or c.screen.title,
             message=message(c) if message is not None else "",
             fields=[spec],
             buttons=[("Cancel", c.back(), c.f("cancel")), ("OK", submit, c.f(ok_id))],
         )
 
 
-def rename_dialog(app: App, id: str, *, title: str, attr: str, field: str, ok: str, cancel: str) -> None:
-    """A text dialog renaming the state's ``attr`` (prefilled; a blank name keeps the old one);
-    ``field``, ``ok`` and ``cancel`` describe its field and buttons."""
+def rename_dialog(app: App, id: str, *, attr: str) -> None:
+    """A text dialog renaming the state's ``attr`` (prefilled; a blank name keeps the old one); its
+    functionalities are ``field``, ``ok`` and ``cancel``."""
 
     def rename(c: Ctx, text: str) -> bool:
         if text.strip():
             setattr(c.state, attr, text.strip())
         return True
 
-    text_dialog(
-        app,
-        id,
-        title=title,
-        field=("field", title, field),
-        ok=ok,
-        cancel=cancel,
-        on_ok=rename,
-        value=lambda c: getattr(c.state, attr),
-    )
+    text_dialog(app, id, field="field", on_ok=rename, value=lambda c: getattr(c.state, attr))
 
 
 def toggle_page(
@@ -271,8 +229,6 @@ def search_screen(
     app: App,
     id: str,
     *,
-    title: str,
-    funcs: list[FuncSpec],
     bar_title: str,
     label: str,
     hint: str,
@@ -287,10 +243,9 @@ def search_screen(
 ) -> None:
     """A search page: an app bar with a clear action (``clear``), the ``query`` field and the
     ``hits`` as rows drawn by ``row``; ``no_hits`` shows when there are none (once a query is typed
-    with ``typed_only``). ``funcs`` are declared as given: they must include query, clear and the
-    functionalities ``row`` uses."""
+    with ``typed_only``). The template declares query, clear and the functionalities ``row`` uses."""
 
-    @app.screen(id, title=title, kind="search", funcs=funcs, state_key=state_key)
+    @app.screen(id, state_key=state_key)
     def search(c: Ctx) -> None:
         c.ui.app_bar(
             bar_title,
@@ -325,21 +280,13 @@ def does(fn: Callable[[Ctx], None]) -> Action:
     return lambda c: lambda: fn(c)
 
 
-def menu_screen(
-    app: App, id: str, *, items: list[tuple[str, str, str, Action]], title: str = "More options"
-) -> None:
-    """An overflow popup menu. Each item (id, label, description, action) declares the functionality
-    ``id``, shows ``label`` and runs ``action``'s handler."""
+def menu_screen(app: App, id: str, *, items: list[tuple[str, Action]]) -> None:
+    """An overflow popup menu. Each item (functionality id, action) shows its functionality's label
+    and runs ``action``'s handler."""
 
-    @app.screen(
-        id,
-        title=title,
-        kind="menu",
-        overlay=True,
-        funcs=[(func, label, description) for func, label, description, _ in items],
-    )
+    @app.screen(id)
     def menu(c: Ctx) -> None:
-        c.ui.menu([(label, action(c), c.f(func)) for func, label, _, action in items])
+        c.ui.menu([(c.label(func), action(c), c.f(func)) for func, action in items])
 
 
 def captions(c: Ctx, labels: list[str], spans: list[tuple[int, int]], h: int = 80) -> None:

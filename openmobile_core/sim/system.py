@@ -14,6 +14,7 @@ class SystemApp(App):
     label = "Android System"
     launch_screen = "crash"
     main_activity = "com.android.server.am.AppErrorDialog"
+    templates_file = "system_templates.json"
 
     def initial_state(self, rng: random.Random, now: datetime) -> None:
         return None
@@ -24,16 +25,7 @@ class SystemApp(App):
 
 
 def crash(app: App) -> None:
-    @app.screen(
-        "crash",
-        title="App crashed",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("close", "Close app", "Dismiss the crash dialog and return to the home screen"),
-            ("info", "App info", "Open the crashed app's info page (dismisses the dialog)"),
-        ],
-    )
+    @app.screen("crash")
     def build(c: Ctx) -> None:
         phone = c.phone
         c.ui.dialog(
@@ -46,16 +38,7 @@ def crash(app: App) -> None:
 
 
 def anr(app: App) -> None:
-    @app.screen(
-        "anr",
-        title="App not responding",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("wait", "Wait", "Keep waiting for the unresponsive app"),
-            ("close", "Close app", "Force-close the unresponsive app"),
-        ],
-    )
+    @app.screen("anr")
     def build(c: Ctx) -> None:
         phone = c.phone
         pkg = c.arg("package")

@@ -27,20 +27,7 @@ def _day(c: Ctx) -> date:
 def month(app: App) -> None:
     """The month grid; a dot marks days with events."""
 
-    @app.screen(
-        "month",
-        title="Month view",
-        kind="grid",
-        funcs=[
-            ("prev", "Previous month", "Show the previous month in the grid"),
-            ("next", "Next month", "Show the next month in the grid"),
-            ("day", "Day", "A day of the month (a dot marks days with events); open its events", "data"),
-            ("search", "Search", "Search events by title"),
-            ("more", "More options", "Open the menu with Go to today, New event and Settings"),
-            ("new", "New event", "Create a new event"),
-        ],
-        state_key=lambda c: D.ym(*_shown(c)),
-    )
+    @app.screen("month", state_key=lambda c: D.ym(*_shown(c)))
     def build(c: Ctx) -> None:
         s: CalendarState = c.state
         y, m = _shown(c)
@@ -101,18 +88,7 @@ def month(app: App) -> None:
 def day(app: App) -> None:
     """One day's events, with steps to the previous and next day."""
 
-    @app.screen(
-        "day",
-        title="Day view",
-        kind="list",
-        funcs=[
-            ("event", "Event", "An event on this day with its time and place; open its details", "data"),
-            ("prev", "Previous day", "Show the events of the previous day"),
-            ("next", "Next day", "Show the events of the next day"),
-            ("new", "New event", "Create a new event on this day"),
-        ],
-        state_key=lambda c: "" if D.events_on(c.state, _day(c)) else "empty",
-    )
+    @app.screen("day", state_key=lambda c: "" if D.events_on(c.state, _day(c)) else "empty")
     def build(c: Ctx) -> None:
         s: CalendarState = c.state
         d = _day(c)
@@ -143,24 +119,7 @@ def day(app: App) -> None:
 def event(app: App) -> None:
     """One event's date, time, repeat rule, reminder, place and description."""
 
-    @app.screen(
-        "event",
-        title="Event details",
-        kind="detail",
-        activity=".activities.EventActivity",
-        funcs=[
-            ("edit", "Edit", "Edit this event's title, date, time and other details"),
-            ("delete", "Delete", "Delete this event"),
-            ("title", "Event title", "The event's title", "data"),
-            ("when", "Date and time", "The event's date, start and end time and duration", "data"),
-            (
-                "info",
-                "Event details",
-                "The event's repeat rule, reminder, location and description",
-                "data",
-            ),
-        ],
-    )
+    @app.screen("event")
     def build(c: Ctx) -> None:
         s: CalendarState = c.state
         ev = D.find(s, c.arg("id"))
@@ -194,12 +153,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        title="Search events",
-        funcs=[
-            ("query", "Search field", "Type part of an event title to filter the events"),
-            ("clear", "Clear", "Clear the search text"),
-            ("result", "Event", "A matching event with its date and time; open its details", "data"),
-        ],
         state_key=lambda c: "" if _search_hits(c) else "none",
         bar_title="Search",
         label="Search events",
@@ -217,14 +170,9 @@ def menu(app: App) -> None:
         app,
         "menu",
         items=[
-            ("today", "Go to today", "Show the current month in the grid", does(_to_today)),
-            (
-                "new",
-                "New event",
-                "Create a new event",
-                opens("edit", lambda c: new_args(c, c.now().date())),
-            ),
-            ("settings", "Settings", "Open the calendar settings", opens("settings")),
+            ("today", does(_to_today)),
+            ("new", opens("edit", lambda c: new_args(c, c.now().date()))),
+            ("settings", opens("settings")),
         ],
     )
 
@@ -232,17 +180,7 @@ def menu(app: App) -> None:
 def settings(app: App) -> None:
     """The settings page: week start, 24-hour format, default reminder."""
 
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity=".activities.SettingsActivity",
-        funcs=[
-            ("week_start", "Week starts on", "Choose the first day of the week in the month grid"),
-            ("h24", "Use 24-hour format", "Show times in 24-hour format instead of AM/PM"),
-            ("reminder", "Default reminder", "Choose the reminder that new events get"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: CalendarState = c.state
         c.ui.app_bar("Settings", back=c.back())

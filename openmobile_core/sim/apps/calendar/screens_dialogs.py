@@ -41,11 +41,9 @@ def repeat(app: App) -> None:
     choice_dialog(
         app,
         "repeat",
-        title="Repeat",
         options=[(D.REPEAT_LABELS[r], r) for r in D.REPEATS],
         current=_arg_of("repeat"),
         choose=_put_arg("repeat"),
-        what="whether and how often the event repeats",
     )
 
 
@@ -54,11 +52,9 @@ def reminder(app: App) -> None:
     choice_dialog(
         app,
         "reminder",
-        title="Reminder",
         options=[(D.REMINDER_LABELS[r], r) for r in D.REMINDERS],
         current=_reminder_get,
         choose=_reminder_put,
-        what="when to be reminded before the event",
     )
 
 
@@ -67,24 +63,15 @@ def duration(app: App) -> None:
     choice_dialog(
         app,
         "duration",
-        title="Duration",
         options=[(D.fmt_duration(v), v) for v in D.DURATIONS],
         current=_arg_of("duration"),
         choose=_put_arg("duration"),
-        what="how long the event lasts",
     )
 
 
 def week_start(app: App) -> None:
     """The week-start choice."""
-    choice_dialog(
-        app,
-        "week_start",
-        title="Week starts on",
-        options=D.WEEK_STARTS,
-        attr="week_start",
-        what="the first day of the week",
-    )
+    choice_dialog(app, "week_start", options=D.WEEK_STARTS, attr="week_start")
 
 
 def delete(app: App) -> None:

@@ -22,23 +22,7 @@ from openmobile_core.sim.patterns import captions, date_args_from_today, date_wh
 def edit(app: App) -> None:
     """The event editor; nothing is saved until Save."""
 
-    @app.screen(
-        "edit",
-        title="Event editor",
-        kind="form",
-        activity=".activities.EventActivity",
-        funcs=[
-            ("title", "Title", "Type the event's title"),
-            ("location", "Location", "Type where the event takes place"),
-            ("description", "Description", "Type a description or notes for the event"),
-            ("date", "Date", "Pick the event's date"),
-            ("time", "Start time", "Pick the event's start time"),
-            ("duration", "Duration", "Choose how long the event lasts"),
-            ("repeat", "Repeat", "Choose whether and how often the event repeats"),
-            ("reminder", "Reminder", "Choose when to be reminded before the event"),
-            ("save", "Save", "Save the event with the entered details"),
-        ],
-    )
+    @app.screen("edit")
     def build(c: Ctx) -> None:
         s: CalendarState = c.state
         a = c.entry.args
@@ -122,18 +106,7 @@ def _fields(c: Ctx, ev: Event | None, a: dict[str, Any], save: Callable[[], None
 def date_picker(app: App) -> None:
     """The event date's wheels."""
 
-    @app.screen(
-        "date_picker",
-        title="Select date",
-        kind="picker",
-        funcs=[
-            ("day", "Day", "Pick the day of the month"),
-            ("month", "Month", "Pick the month"),
-            ("year", "Year", "Pick the year"),
-            ("ok", "OK", "Use the picked date for the event"),
-            ("cancel", "Cancel", "Keep the event's previous date"),
-        ],
-    )
+    @app.screen("date_picker")
     def build(c: Ctx) -> None:
         a = c.entry.args
         date_args_from_today(c)
@@ -163,19 +136,7 @@ def date_picker(app: App) -> None:
 def time_picker(app: App) -> None:
     """The start time's wheels (with AM/PM in 12-hour format)."""
 
-    @app.screen(
-        "time_picker",
-        title="Select time",
-        kind="picker",
-        funcs=[
-            ("hour", "Hour", "Pick the hour of the start time"),
-            ("minute", "Minute", "Pick the minutes of the start time"),
-            ("ampm", "AM/PM", "Pick AM or PM (12-hour format only)"),
-            ("ok", "OK", "Use the picked start time for the event"),
-            ("cancel", "Cancel", "Keep the event's previous start time"),
-        ],
-        state_key=lambda c: "24h" if c.state.use_24h else "12h",
-    )
+    @app.screen("time_picker", state_key=lambda c: "24h" if c.state.use_24h else "12h")
     def build(c: Ctx) -> None:
         s: CalendarState = c.state
         a = c.entry.args

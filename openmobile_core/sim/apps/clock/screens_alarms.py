@@ -22,21 +22,7 @@ from openmobile_core.sim.views import View
 
 
 def alarm(app: App) -> None:
-    @app.screen(
-        "alarm",
-        title="Alarm details",
-        kind="detail",
-        funcs=[
-            ("time", "Alarm time", "The alarm's time; tap to change it", "data"),
-            ("next", "Next ring", "How long until the alarm rings next", "data"),
-            ("enabled", "Alarm on", "Turn the alarm on or off"),
-            ("repeat", "Repeat days", "Choose the days of the week the alarm repeats on"),
-            ("label", "Label", "Add or change the alarm's label"),
-            ("sound", "Alarm sound", "Choose the sound the alarm plays"),
-            ("vibrate", "Vibrate", "Turn vibration on or off for this alarm"),
-            ("delete", "Delete", "Delete this alarm"),
-        ],
-    )
+    @app.screen("alarm")
     def build(c: Ctx) -> None:
         s: ClockState = c.state
         a = D.find_alarm(s, c.arg("aid"))
@@ -79,20 +65,7 @@ def alarm(app: App) -> None:
 
 
 def time_picker(app: App) -> None:
-    @app.screen(
-        "time_picker",
-        title="Set alarm time",
-        kind="picker",
-        funcs=[
-            ("hour", "Hour", "Pick the alarm's hour"),
-            ("minute", "Minute", "Pick the alarm's minute"),
-            ("ampm", "AM/PM", "Choose AM or PM"),
-            ("mode", "Input mode", "Switch between the clock wheels and typing the time"),
-            ("ok", "OK", "Save the alarm at the chosen time"),
-            ("cancel", "Cancel", "Close without saving the time"),
-        ],
-        state_key=lambda c: "keyboard" if c.arg("mode") == "keyboard" else "",
-    )
+    @app.screen("time_picker", state_key=lambda c: "keyboard" if c.arg("mode") == "keyboard" else "")
     def build(c: Ctx) -> None:
         s: ClockState = c.state
         a = D.find_alarm(s, c.arg("aid"))
@@ -213,10 +186,7 @@ def alarm_delete(app: App) -> None:
     confirm_dialog(
         app,
         "alarm_delete",
-        title="Delete alarm",
-        confirm="Delete the selected alarm",
-        cancel="Keep the alarm",
-        subject=("which", "Alarm", "The time and label of the alarm about to be deleted"),
+        subject="which",
         heading="Delete alarm?",
         message=_alarm_summary,
         on_confirm=_delete_alarm,
@@ -228,12 +198,9 @@ def alarm_label(app: App) -> None:
     text_dialog(
         app,
         "alarm_label",
-        title="Alarm label",
         heading="Label",
         key="label",
-        field=("field", "Label", "Type a label for the alarm"),
-        ok="Save the alarm's label",
-        cancel="Keep the current label",
+        field="field",
         value=lambda c: a.label if (a := _alarm(c)) else "",
         on_ok=_set_label,
     )
@@ -243,10 +210,7 @@ def alarm_sound(app: App) -> None:
     choice_dialog(
         app,
         "alarm_sound",
-        title="Alarm sound",
         options=D.SOUNDS,
-        what="the sound this alarm plays",
-        cancel="Keep the current sound",
         current=lambda c: a.sound if (a := _alarm(c)) else "",
         choose=_set_sound,
     )

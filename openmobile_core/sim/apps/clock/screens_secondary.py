@@ -21,12 +21,6 @@ def city_search(app: App) -> None:
     search_screen(
         app,
         "city_search",
-        title="Add city",
-        funcs=[
-            ("query", "Search field", "Type a city or country to filter the list"),
-            ("result", "City", "Add this city's world clock", "data"),
-            ("clear", "Clear", "Clear the search text"),
-        ],
         state_key=lambda c: "query" if c.form("query").strip() else "",
         bar_title="Add city",
         clear="Clear query",
@@ -43,12 +37,8 @@ def city_remove(app: App) -> None:
     confirm_dialog(
         app,
         "city_remove",
-        title="Remove world clock",
         confirm_id="remove",
-        confirm_label="Remove",
-        confirm="Remove this city's world clock",
-        cancel="Keep the world clock",
-        subject=("which", "City", "The time difference of the city about to be removed"),
+        subject="which",
         heading=lambda c: f"Remove {c.arg('city', '')}?",
         message=lambda c: D.city_summary(c.now(), c.state.device_city, c.arg("city", "")),
         on_confirm=_remove_city,
@@ -96,24 +86,15 @@ def overflow(app: App) -> None:
         app,
         "overflow",
         items=[
-            ("settings", "Settings", "Open the clock settings", opens("settings")),
-            ("feedback", "Send feedback", "Write and send feedback about the Clock app", opens("feedback")),
-            ("help", "Help", "Open help for the Clock app (feedback page)", opens("feedback", help=True)),
+            ("settings", opens("settings")),
+            ("feedback", opens("feedback")),
+            ("help", opens("feedback", help=True)),
         ],
     )
 
 
 def feedback(app: App) -> None:
-    @app.screen(
-        "feedback",
-        title="Send feedback",
-        kind="form",
-        funcs=[
-            ("text", "Feedback", "Describe the problem or suggestion"),
-            ("logs", "Include logs", "Include system logs with the feedback"),
-            ("send", "Send", "Send the feedback"),
-        ],
-    )
+    @app.screen("feedback")
     def build(c: Ctx) -> None:
         s: ClockState = c.state
 
@@ -142,22 +123,7 @@ def feedback(app: App) -> None:
 
 
 def settings(app: App) -> None:
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity="com.android.deskclock.settings.SettingsActivity",
-        funcs=[
-            ("style", "Style", "Choose an analog or digital clock face"),
-            ("seconds", "Display time with seconds", "Show or hide seconds on the clock"),
-            ("auto_home", "Automatic home clock", "Add a home clock while travelling in another time zone"),
-            ("home_tz", "Home time zone", "Choose the home time zone"),
-            ("format", "Use 24-hour format", "Show times in 24-hour format instead of AM/PM"),
-            ("snooze", "Snooze length", "Choose how long an alarm snoozes"),
-            ("volume", "Alarm volume", "Change the alarm volume"),
-            ("gradual", "Gradually increase volume", "Make alarms start quietly and get louder"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: ClockState = c.state
         c.ui.app_bar("Settings", back=c.back())
@@ -193,19 +159,15 @@ def settings(app: App) -> None:
 
 
 def clock_style(app: App) -> None:
-    choice_dialog(
-        app, "clock_style", title="Style", options=D.STYLES, attr="style", what="the clock face style"
-    )
+    choice_dialog(app, "clock_style", options=D.STYLES, attr="style")
 
 
 def home_tz(app: App) -> None:
     choice_dialog(
         app,
         "home_tz",
-        title="Home time zone",
         options=[(f"({D.fmt_offset(D.offset_of(z))}) {z}", z) for z in D.HOME_ZONES],
         attr="home_city",
-        what="the home time zone",
     )
 
 
@@ -213,24 +175,13 @@ def snooze(app: App) -> None:
     choice_dialog(
         app,
         "snooze",
-        title="Snooze length",
         options=[(f"{m} minute" + ("s" if m != 1 else ""), m) for m in D.SNOOZE_MINUTES],
         attr="snooze",
-        what="the snooze length",
     )
 
 
 def alarm_volume(app: App) -> None:
-    @app.screen(
-        "alarm_volume",
-        title="Alarm volume",
-        kind="picker",
-        funcs=[
-            ("picker", "Alarm volume", "Pick the alarm volume from 0 to 10"),
-            ("done", "Done", "Apply the alarm volume"),
-            ("cancel", "Cancel", "Restore the previous alarm volume and go back"),
-        ],
-    )
+    @app.screen("alarm_volume")
     def build(c: Ctx) -> None:
         s: ClockState = c.state
         if c.arg("orig") is None:

@@ -26,36 +26,7 @@ def main_key(c: Ctx) -> str:
 
 
 def main(app: App) -> None:
-    @app.screen(
-        "main",
-        title="Clock",
-        kind="tabs",
-        funcs=[
-            ("tab", "Tabs", "Switch between the Alarm, Clock, Timer and Stopwatch tabs"),
-            ("more", "More options", "Open the menu with Settings and Send feedback"),
-            ("alarm", "Alarm", "An alarm with its time and repeat days; open it to edit", "data"),
-            ("enable", "Alarm switch", "Turn this alarm on or off"),
-            ("add_alarm", "Add alarm", "Create a new alarm by picking its time"),
-            ("local_time", "Local time", "The current time and date on the phone", "data"),
-            ("home", "Home clock", "The time in the home time zone", "data"),
-            ("city", "World clock", "The time in another city; tap to remove it", "data"),
-            ("add_city", "Add city", "Search for a city and add its world clock"),
-            ("duration", "Timer duration", "Pick the timer's hours, minutes and seconds"),
-            ("preset", "Timer preset", "Set the timer to a common duration"),
-            ("start_timer", "Start", "Start or resume the timer"),
-            ("pause_timer", "Pause", "Pause the running timer"),
-            ("reset_timer", "Reset", "Stop and discard the timer"),
-            ("add_minute", "+1:00", "Add one minute to the timer"),
-            ("remaining", "Time left", "The time left on the timer", "data"),
-            ("start_sw", "Start", "Start or resume the stopwatch"),
-            ("stop_sw", "Stop", "Stop the stopwatch"),
-            ("lap", "Lap", "Record a lap time on the running stopwatch"),
-            ("reset_sw", "Reset", "Reset the stopwatch to zero and clear the laps"),
-            ("elapsed", "Elapsed time", "The stopwatch's elapsed time", "data"),
-            ("lap_row", "Lap", "A recorded lap with its split and total time", "data"),
-        ],
-        state_key=main_key,
-    )
+    @app.screen("main", state_key=main_key)
     def build(c: Ctx) -> None:
         s: ClockState = c.state
         c.ui.app_bar(

@@ -22,21 +22,7 @@ def main_key(c: Ctx) -> str:
 
 
 def main(app: App) -> None:
-    @app.screen(
-        "main",
-        title="Contacts",
-        kind="list",
-        funcs=[
-            ("search", "Search contacts", "Open the search to find contacts by name, number or email"),
-            ("more", "More options", "Open the menu with Labels, Sort by and Settings"),
-            ("tab", "Tabs", "Switch between all contacts and favorites"),
-            ("contact", "Contact", "A saved contact; open it to see the details", "data"),
-            ("favorite", "Favorite", "A starred contact; open it to see the details", "data"),
-            ("count", "Contact count", "How many contacts are saved", "data"),
-            ("create", "Create contact", "Create a new contact"),
-        ],
-        state_key=main_key,
-    )
+    @app.screen("main", state_key=main_key)
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         c.ui.app_bar(
@@ -94,31 +80,12 @@ def main_menu(app: App) -> None:
     menu_screen(
         app,
         "main_menu",
-        items=[
-            ("labels", "Labels", "Open the labels and the contacts in each", opens("labels")),
-            (
-                "sort",
-                "Sort by",
-                "Choose whether contacts are sorted by first or last name",
-                opens("sort_by"),
-            ),
-            ("settings", "Settings", "Open the contacts settings", opens("settings")),
-        ],
+        items=[("labels", opens("labels")), ("sort", opens("sort_by")), ("settings", opens("settings"))],
     )
 
 
 def search(app: App) -> None:
-    @app.screen(
-        "search",
-        title="Search contacts",
-        kind="search",
-        funcs=[
-            ("query", "Search field", "Type a name, phone number or email to filter contacts"),
-            ("result", "Matching contact", "A contact matching the search; open it", "data"),
-            ("clear", "Clear", "Clear the search text"),
-        ],
-        state_key=lambda c: "query" if c.form("query").strip() else "",
-    )
+    @app.screen("search", state_key=lambda c: "query" if c.form("query").strip() else "")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         c.ui.app_bar(
@@ -141,24 +108,7 @@ def search(app: App) -> None:
 
 
 def detail(app: App) -> None:
-    @app.screen(
-        "detail",
-        title="Contact details",
-        kind="detail",
-        activity="com.android.contacts.quickcontact.QuickContactActivity",
-        funcs=[
-            ("name", "Name", "The contact's name and company", "data"),
-            ("star", "Favorite", "Add the contact to favorites or remove it"),
-            ("edit", "Edit contact", "Edit the contact's name, phone, email and company"),
-            ("more", "More options", "Open the menu with Share, Change label and Delete"),
-            ("call", "Call", "Call the contact's phone number", "data"),
-            ("text", "Text", "Send a text message to the contact", "data"),
-            ("email", "Email", "Email the contact", "data"),
-            ("company", "Company", "The company the contact works for", "data"),
-            ("notes", "Notes", "Notes saved with the contact", "data"),
-            ("label", "Label", "The contact's label; tap to change it"),
-        ],
-    )
+    @app.screen("detail")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))
@@ -266,11 +216,10 @@ def detail_menu(app: App) -> None:
     menu_screen(
         app,
         "detail_menu",
-        title="Contact options",
         items=[
-            ("share", "Share", "Share the contact with another app", opens("share", _this)),
-            ("label", "Change label", "Put the contact under a label", opens("label_choice", _this)),
-            ("delete", "Delete", "Delete this contact", opens("delete_confirm", _this)),
+            ("share", opens("share", _this)),
+            ("label", opens("label_choice", _this)),
+            ("delete", opens("delete_confirm", _this)),
         ],
     )
 
@@ -291,10 +240,7 @@ def delete_confirm(app: App) -> None:
     confirm_dialog(
         app,
         "delete_confirm",
-        title="Delete contact",
-        confirm="Permanently delete the selected contact",
-        cancel="Keep the contact",
-        subject=("which", "Contact", "The name of the contact about to be deleted"),
+        subject="which",
         heading="Delete this contact?",
         message=_doomed,
         on_confirm=_delete,
@@ -302,17 +248,7 @@ def delete_confirm(app: App) -> None:
 
 
 def share(app: App) -> None:
-    @app.screen(
-        "share",
-        title="Share contact",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("target", "Share with", "Send the contact card to this app"),
-            ("cancel", "Cancel", "Close without sharing"),
-            ("card", "Contact card", "The name and number being shared", "data"),
-        ],
-    )
+    @app.screen("share")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))

@@ -14,24 +14,7 @@ from openmobile_core.sim.patterns import choice_dialog, switch, text_dialog
 
 
 def edit(app: App) -> None:
-    @app.screen(
-        "edit",
-        title="Edit contact",
-        kind="form",
-        activity="com.android.contacts.activities.ContactEditorActivity",
-        funcs=[
-            ("first", "First name", "Type the contact's first name"),
-            ("last", "Last name", "Type the contact's last name"),
-            ("company", "Company", "Type the company the contact works for"),
-            ("phone", "Phone", "Type the contact's phone number"),
-            ("phone_type", "Phone label", "Choose whether the number is mobile, home or work"),
-            ("email", "Email", "Type the contact's email address"),
-            ("notes", "Notes", "Type notes about the contact"),
-            ("save", "Save", "Save the contact"),
-            ("cancel", "Cancel", "Discard the changes and go back"),
-        ],
-        state_key=lambda c: "" if c.arg("cid") is not None else "create",
-    )
+    @app.screen("edit", state_key=lambda c: "" if c.arg("cid") is not None else "create")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))
@@ -84,16 +67,7 @@ def edit(app: App) -> None:
 
 
 def labels(app: App) -> None:
-    @app.screen(
-        "labels",
-        title="Labels",
-        kind="list",
-        funcs=[
-            ("member", "Label member", "A contact under this label; open it", "data"),
-            ("label", "Label", "A label with its number of contacts", "data"),
-            ("create", "Create label", "Create a new label"),
-        ],
-    )
+    @app.screen("labels")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         c.ui.app_bar(
@@ -114,17 +88,7 @@ def labels(app: App) -> None:
 
 
 def label_choice(app: App) -> None:
-    @app.screen(
-        "label_choice",
-        title="Choose label",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("option", "Label", "Put the contact under this label (or no label)"),
-            ("new", "New label", "Create a new label for this contact"),
-            ("cancel", "Cancel", "Keep the current label"),
-        ],
-    )
+    @app.screen("label_choice")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))
@@ -151,31 +115,11 @@ def label_choice(app: App) -> None:
 
 
 def label_create(app: App) -> None:
-    text_dialog(
-        app,
-        "label_create",
-        title="Create label",
-        field=("name", "Label name", "Type the name of the new label"),
-        ok="Create the label",
-        cancel="Close without creating a label",
-        on_ok=_create_label,
-    )
+    text_dialog(app, "label_create", field="name", on_ok=_create_label)
 
 
 def settings(app: App) -> None:
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity="com.android.contacts.preference.ContactsPreferenceActivity",
-        funcs=[
-            ("sort", "Sort by", "Choose whether contacts are sorted by first or last name"),
-            ("format", "Name format", "Choose whether the first or the last name is shown first"),
-            ("phones", "Show phone numbers", "Show each contact's phone number in the list"),
-            ("account", "Default account", "The account new contacts are saved to", "data"),
-            ("about", "About Contacts", "The app version", "data"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: ContactsState = c.state
         c.ui.app_bar("Settings", back=c.back())
@@ -191,25 +135,11 @@ def settings(app: App) -> None:
 
 
 def sort_by(app: App) -> None:
-    choice_dialog(
-        app,
-        "sort_by",
-        title="Sort by",
-        options=D.SORT_OPTIONS,
-        attr="sort_by",
-        what="the name contacts are sorted by",
-    )
+    choice_dialog(app, "sort_by", options=D.SORT_OPTIONS, attr="sort_by")
 
 
 def name_format(app: App) -> None:
-    choice_dialog(
-        app,
-        "name_format",
-        title="Name format",
-        options=D.FORMAT_OPTIONS,
-        attr="name_format",
-        what="the order of first and last name",
-    )
+    choice_dialog(app, "name_format", options=D.FORMAT_OPTIONS, attr="name_format")
 
 
 def _create_label(c: Ctx, text: str) -> bool:

@@ -31,25 +31,7 @@ from openmobile_core.sim.views import View
 def home(app: App) -> None:
     """The dashboard: this week's and month's totals and the latest expenses."""
 
-    @app.screen(
-        "home",
-        title="Expense",
-        kind="home",
-        funcs=[
-            (
-                "totals",
-                "Spending totals",
-                "Totals spent this week and this month; tap for statistics",
-                "data",
-            ),
-            ("expense", "Recent expense", "One of the latest expenses; tap to see its details", "data"),
-            ("all", "See all expenses", "Open the full list of expenses"),
-            ("add", "Add expense", "Record a new expense"),
-            ("search", "Search", "Search expenses by name"),
-            ("more", "More options", "Open the menu with statistics and settings"),
-        ],
-        state_key=lambda c: "" if c.state.expenses else "empty",
-    )
+    @app.screen("home", state_key=lambda c: "" if c.state.expenses else "empty")
     def build(c: Ctx) -> None:
         s: ExpenseState = c.state
         today = c.now().date()
@@ -108,21 +90,6 @@ def list_(app: App) -> None:
 
     @app.screen(
         "list",
-        title="Expenses",
-        kind="list",
-        activity=".ui.expense.ExpenseActivity",
-        funcs=[
-            ("filter", "Category filter", "Show only expenses of one category, or all"),
-            (
-                "expense",
-                "Expense",
-                "An expense with its category, date and amount; tap for details",
-                "data",
-            ),
-            ("month", "Month total", "The total spent in a month of the list", "data"),
-            ("add", "Add expense", "Record a new expense"),
-            ("search", "Search", "Search expenses by name"),
-        ],
         state_key=lambda c: (
             ("filtered" if c.arg("cat") else "") + ("" if in_category(c.state, c.arg("cat")) else "empty")
         ),
@@ -168,18 +135,7 @@ def list_(app: App) -> None:
 def detail(app: App) -> None:
     """One expense's amount, name, category, date and note, with Edit and Delete."""
 
-    @app.screen(
-        "detail",
-        title="Expense details",
-        kind="detail",
-        activity=".ui.expense.ExpenseDetailActivity",
-        funcs=[
-            ("amount", "Amount", "How much was spent", "data"),
-            ("info", "Expense information", "The expense's name, category, date and note", "data"),
-            ("edit", "Edit", "Change this expense"),
-            ("delete", "Delete", "Delete this expense"),
-        ],
-    )
+    @app.screen("detail")
     def build(c: Ctx) -> None:
         s: ExpenseState = c.state
         e = find_expense(s, c.arg("expense"))
@@ -207,23 +163,7 @@ def detail(app: App) -> None:
 def stats(app: App) -> None:
     """Spending per category as bars, for this week, this month or all time."""
 
-    @app.screen(
-        "stats",
-        title="Statistics",
-        kind="tabs",
-        activity=".ui.statistics.StatisticsActivity",
-        funcs=[
-            ("period", "Period", "Switch between this week, this month and all time"),
-            ("total", "Total spent", "The total spent in the selected period", "data"),
-            (
-                "category",
-                "Category total",
-                "Spending in one category with a bar; tap to list them",
-                "data",
-            ),
-        ],
-        state_key=lambda c: ["week", "month", "all"][c.arg("tab", 1)],
-    )
+    @app.screen("stats", state_key=lambda c: ["week", "month", "all"][c.arg("tab", 1)])
     def build(c: Ctx) -> None:
         s: ExpenseState = c.state
         tab = c.arg("tab", 1)
@@ -263,12 +203,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        title="Search expenses",
-        funcs=[
-            ("query", "Search field", "Type part of an expense's name"),
-            ("clear", "Clear search", "Clear the search text"),
-            ("result", "Matching expense", "An expense whose name matches; tap for details", "data"),
-        ],
         state_key=lambda c: "" if not c.form("query").strip() else ("hits" if _found(c) else "none"),
         bar_title="Search expenses",
         label="Search",
@@ -285,9 +219,5 @@ def menu(app: App) -> None:
     menu_screen(
         app,
         "menu",
-        items=[
-            ("list", "All expenses", "Open the full list of expenses", opens("list")),
-            ("stats", "Statistics", "Open spending statistics by category", opens("stats")),
-            ("settings", "Settings", "Open the app settings", opens("settings")),
-        ],
+        items=[("list", opens("list")), ("stats", opens("stats")), ("settings", opens("settings"))],
     )

@@ -24,21 +24,7 @@ from openmobile_core.sim.patterns import choice_dialog, confirm_dialog
 def form(app: App) -> None:
     """The add/edit form; the category and date come back from their dialogs."""
 
-    @app.screen(
-        "form",
-        title="Add expense",
-        kind="form",
-        activity=".ui.expense.ExpenseEntryActivity",
-        funcs=[
-            ("name", "Name", "Type what the money was spent on"),
-            ("amount", "Amount", "Type the amount spent, like 12.50"),
-            ("category", "Category", "Choose the expense's category"),
-            ("date", "Date", "Pick the date of the expense"),
-            ("note", "Note", "Type an optional note"),
-            ("save", "Save", "Save the expense"),
-        ],
-        state_key=lambda c: "edit" if c.arg("expense") is not None else "",
-    )
+    @app.screen("form", state_key=lambda c: "edit" if c.arg("expense") is not None else "")
     def build(c: Ctx) -> None:
         s: ExpenseState = c.state
         e = find_expense(s, c.arg("expense"))
@@ -98,10 +84,7 @@ def category(app: App) -> None:
     choice_dialog(
         app,
         "category",
-        title="Category",
         options=CATEGORIES,
-        what="the category of the expense",
-        cancel="Keep the current category",
         current=lambda c: c.arg("current"),
         choose=lambda c, cat: c.set_below("category", cat),
     )
@@ -110,19 +93,7 @@ def category(app: App) -> None:
 def date_(app: App) -> None:
     """The form's month, day and year wheels."""
 
-    @app.screen(
-        "date",
-        title="Select date",
-        kind="picker",
-        funcs=[
-            ("month", "Month", "Pick the month"),
-            ("day", "Day", "Pick the day of the month"),
-            ("year", "Year", "Pick the year"),
-            ("selected", "Selected date", "The date that will be set", "data"),
-            ("ok", "OK", "Use the selected date"),
-            ("today", "Today", "Jump to today's date"),
-        ],
-    )
+    @app.screen("date")
     def build(c: Ctx) -> None:
         base = date.fromisoformat(c.arg("day")) if c.arg("day") else c.now().date()
         y, m = c.arg("y", base.year), c.arg("m", base.month)
@@ -183,15 +154,7 @@ def date_(app: App) -> None:
 def delete(app: App) -> None:
     """The confirmation before deleting an expense."""
     confirm_dialog(
-        app,
-        "delete",
-        title="Delete expense",
-        confirm_id="confirm",
-        confirm="Permanently delete the expense",
-        cancel="Keep the expense",
-        heading="Delete expense?",
-        message=_doomed,
-        on_confirm=_delete,
+        app, "delete", confirm_id="confirm", heading="Delete expense?", message=_doomed, on_confirm=_delete
     )
 
 

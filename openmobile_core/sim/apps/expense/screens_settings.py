@@ -10,18 +10,7 @@ from openmobile_core.sim.patterns import choice_dialog, switch
 def settings(app: App) -> None:
     """The settings page: currency, first day of week, daily reminder."""
 
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity=".ui.settings.SettingsActivity",
-        funcs=[
-            ("currency", "Currency", "Choose the currency amounts are shown in"),
-            ("first_day", "First day of week", "Choose the day a week starts on for weekly totals"),
-            ("reminder", "Daily reminder", "Turn the daily reminder to log expenses on or off"),
-            ("version", "Version", "The installed app version", "data"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: ExpenseState = c.state
         c.ui.app_bar("Settings", back=c.back())
@@ -33,23 +22,9 @@ def settings(app: App) -> None:
 
 def currency(app: App) -> None:
     """The currency choice."""
-    choice_dialog(
-        app,
-        "currency",
-        title="Currency",
-        options=[(label, code) for code, label in CURRENCIES],
-        attr="currency",
-        what="the currency amounts are shown in",
-    )
+    choice_dialog(app, "currency", options=[(label, code) for code, label in CURRENCIES], attr="currency")
 
 
 def first_day(app: App) -> None:
     """The first-day-of-week choice."""
-    choice_dialog(
-        app,
-        "first_day",
-        title="First day of week",
-        options=WEEK_STARTS,
-        attr="first_day",
-        what="the day weeks start on",
-    )
+    choice_dialog(app, "first_day", options=WEEK_STARTS, attr="first_day")

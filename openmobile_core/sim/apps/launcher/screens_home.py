@@ -8,15 +8,7 @@ from openmobile_core.sim.views import View
 
 
 def home(app: App) -> None:
-    @app.screen(
-        "home",
-        title="Home",
-        kind="home",
-        funcs=[
-            ("open_app", "App icon", "Open an app from its icon on the home screen"),
-            ("all_apps", "All apps", "Open the list of all installed apps"),
-        ],
-    )
+    @app.screen("home")
     def build(c: Ctx) -> None:
         apps = _user_apps(c)
         cols, cell_w, cell_h = 4, T.WIDTH // 4, 290
@@ -53,14 +45,7 @@ def home(app: App) -> None:
 
 
 def all_apps(app: App) -> None:
-    @app.screen(
-        "all_apps",
-        title="All apps",
-        kind="list",
-        funcs=[
-            ("open_app", "App entry", "Open an app from the all-apps list"),
-        ],
-    )
+    @app.screen("all_apps")
     def build(c: Ctx) -> None:
         c.ui.app_bar("All apps", back=c.back())
         with c.ui.scroll("apps_list"):

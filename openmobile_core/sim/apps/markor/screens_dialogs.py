@@ -21,18 +21,7 @@ from openmobile_core.sim.patterns import confirm_dialog, text_dialog
 def new_file(app: App) -> None:
     """The new-file dialog: file type and name; OK opens the editor."""
 
-    @app.screen(
-        "new_file",
-        title="Create new file",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("type", "File type", "Choose markdown (.md) or plain text (.txt) for the new file"),
-            ("name", "Name", "Type the name of the new file"),
-            ("create", "OK", "Create the file and open it in the editor"),
-            ("cancel", "Cancel", "Close without creating a file"),
-        ],
-    )
+    @app.screen("new_file")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         folder = c.arg("folder", "")
@@ -80,11 +69,8 @@ def new_folder(app: App) -> None:
     text_dialog(
         app,
         "new_folder",
-        title="Create new folder",
-        field=("name", "Folder name", "Type the name of the new folder"),
+        field="name",
         ok_id="create",
-        ok="Create the folder",
-        cancel="Close without creating a folder",
         message=lambda c: c.arg("error", ""),
         on_ok=_create_folder,
     )
@@ -93,18 +79,7 @@ def new_folder(app: App) -> None:
 def file_menu(app: App) -> None:
     """The long-press menu of a file (rename, delete, move, share) or a folder."""
 
-    @app.screen(
-        "file_menu",
-        title="File options",
-        kind="menu",
-        overlay=True,
-        funcs=[
-            ("rename", "Rename", "Rename the selected file or folder"),
-            ("delete", "Delete", "Delete the selected file or folder"),
-            ("move", "Move", "Move the selected file to another folder"),
-            ("share", "Share", "Share the selected file or copy its text"),
-        ],
-    )
+    @app.screen("file_menu")
     def build(c: Ctx) -> None:
         target = {"file": c.arg("file")} if c.arg("file") is not None else {"folder": c.arg("folder", "")}
         items = [
@@ -149,11 +124,8 @@ def rename(app: App) -> None:
     text_dialog(
         app,
         "rename",
-        title="Rename",
-        field=("name", "New name", "Type the new name"),
+        field="name",
         label="Name",
-        ok="Rename the file or folder",
-        cancel="Keep the current name",
         message=lambda c: c.arg("error", ""),
         value=_old_name,
         on_ok=_rename,
@@ -186,32 +158,14 @@ def _delete(c: Ctx) -> None:
 def delete(app: App) -> None:
     """The confirmation before deleting a file, or a folder with its files."""
     confirm_dialog(
-        app,
-        "delete",
-        title="Delete",
-        confirm_id="confirm",
-        confirm="Permanently delete the file or folder",
-        cancel="Keep the file or folder",
-        heading="Delete",
-        message=_doomed,
-        on_confirm=_delete,
-        pops=0,
+        app, "delete", confirm_id="confirm", heading="Delete", message=_doomed, on_confirm=_delete, pops=0
     )
 
 
 def move(app: App) -> None:
     """The destination folders a file can move to."""
 
-    @app.screen(
-        "move",
-        title="Move to folder",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("folder", "Destination folder", "Move the file into this folder"),
-            ("cancel", "Cancel", "Keep the file where it is"),
-        ],
-    )
+    @app.screen("move")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
@@ -242,18 +196,7 @@ def move(app: App) -> None:
 def share(app: App) -> None:
     """The share dialog: copy the text, or share it or the file."""
 
-    @app.screen(
-        "share",
-        title="Share",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("copy", "Copy to clipboard", "Copy the file's text to the clipboard"),
-            ("text", "Share as text", "Send the file's text to another app"),
-            ("file", "Share file", "Send the file itself to another app"),
-            ("cancel", "Cancel", "Close without sharing"),
-        ],
-    )
+    @app.screen("share")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))

@@ -11,18 +11,7 @@ from openmobile_core.sim.views import View
 def editor(app: App) -> None:
     """The editor: one multiline field, with line numbers when they are on."""
 
-    @app.screen(
-        "editor",
-        title="Edit file",
-        kind="form",
-        activity=".activity.DocumentActivity",
-        funcs=[
-            ("content", "File content", "Type or change the text of the file", "data"),
-            ("save", "Save", "Save the changes to the file"),
-            ("view", "View mode", "Show the file rendered as formatted, read-only text"),
-        ],
-        state_key=lambda c: "lines" if c.state.line_numbers else "",
-    )
+    @app.screen("editor", state_key=lambda c: "lines" if c.state.line_numbers else "")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
@@ -82,17 +71,7 @@ def editor(app: App) -> None:
 def viewer(app: App) -> None:
     """The file rendered as formatted markdown."""
 
-    @app.screen(
-        "viewer",
-        title="View file",
-        kind="detail",
-        activity=".activity.DocumentActivity",
-        funcs=[
-            ("content", "Rendered content", "The file shown as formatted markdown", "data"),
-            ("edit", "Edit", "Switch to the editor to change the file"),
-            ("more", "More options", "Rename, delete, move or share this file"),
-        ],
-    )
+    @app.screen("viewer")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))

@@ -21,25 +21,6 @@ def main(app: App) -> None:
 
     @app.screen(
         "main",
-        title="Files",
-        kind="list",
-        funcs=[
-            (
-                "folder",
-                "Folder",
-                "A folder of notes; tap to open it, long-press to rename or delete",
-                "data",
-            ),
-            (
-                "file",
-                "Note file",
-                "A note file with its modified date; tap to open it, long-press for options",
-                "data",
-            ),
-            ("new", "Create new file", "Create a new markdown or text file in this folder"),
-            ("search", "Search", "Search files by name"),
-            ("more", "More options", "Open the menu with new folder, sort and settings"),
-        ],
         state_key=lambda c: (
             ""
             if subfolders(c.state, c.arg("folder", "")) or files_in(c.state, c.arg("folder", ""))
@@ -101,15 +82,10 @@ def menu(app: App) -> None:
         app,
         "menu",
         items=[
-            ("new_file", "New file", "Create a new file in this folder", opens("new_file", _here)),
-            (
-                "new_folder",
-                "New folder",
-                "Create a new folder inside this folder",
-                opens("new_folder", _here),
-            ),
-            ("sort", "Sort by", "Choose how files are sorted", opens("sort")),
-            ("settings", "Settings", "Open Markor settings", opens("settings")),
+            ("new_file", opens("new_file", _here)),
+            ("new_folder", opens("new_folder", _here)),
+            ("sort", opens("sort")),
+            ("settings", opens("settings")),
         ],
     )
 
@@ -134,12 +110,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        title="Search files",
-        funcs=[
-            ("query", "Search field", "Type part of a file name to find it in any folder"),
-            ("clear", "Clear search", "Clear the search text"),
-            ("result", "Matching file", "A file whose name matches; tap to open it", "data"),
-        ],
         state_key=lambda c: "" if not c.form("query").strip() else ("hits" if _found(c) else "none"),
         bar_title="Search files",
         label="Search",

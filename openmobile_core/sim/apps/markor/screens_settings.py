@@ -10,20 +10,7 @@ from openmobile_core.sim.patterns import choice_dialog, switch
 def settings(app: App) -> None:
     """The settings page: editor switches, default extension, sort order."""
 
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity=".activity.SettingsActivity",
-        funcs=[
-            ("line_numbers", "Show line numbers", "Show or hide line numbers in the editor"),
-            ("auto_save", "Auto-save", "Save files automatically while editing"),
-            ("view_mode", "Open in view mode", "Open files in view mode instead of the editor"),
-            ("default_ext", "Default file extension", "Choose the extension new files get"),
-            ("sort", "Sort order", "Choose how files are sorted"),
-            ("version", "Version", "The installed Markor version", "data"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         c.ui.app_bar("Settings", back=c.back())
@@ -46,14 +33,7 @@ def settings(app: App) -> None:
 
 def sort(app: App) -> None:
     """The sort-order choice."""
-    choice_dialog(
-        app,
-        "sort",
-        title="Sort by",
-        options=[(label, key) for key, label in SORTS],
-        attr="sort",
-        what="the order files are listed in",
-    )
+    choice_dialog(app, "sort", options=[(label, key) for key, label in SORTS], attr="sort")
 
 
 def default_ext(app: App) -> None:
@@ -61,8 +41,6 @@ def default_ext(app: App) -> None:
     choice_dialog(
         app,
         "default_ext",
-        title="Default file extension",
         options=[(".md (Markdown)", ".md"), (".txt (Plain text)", ".txt")],
         attr="default_ext",
-        what="the extension new files get",
     )

@@ -14,17 +14,7 @@ from openmobile_core.sim.patterns import rename_dialog, switch, toggle_page
 
 
 def network(app: App) -> None:
-    @app.screen(
-        "network",
-        title="Network & internet",
-        kind="settings",
-        funcs=[
-            ("wifi", "Wi-Fi", "Open the Wi-Fi networks page"),
-            ("hotspot", "Hotspot & tethering", "Open Wi-Fi hotspot settings"),
-            ("airplane", "Airplane mode", "Turn airplane mode on or off"),
-        ],
-        state_key=lambda c: "",
-    )
+    @app.screen("network", state_key=lambda c: "")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Network & internet", back=c.back())
@@ -53,23 +43,7 @@ def network(app: App) -> None:
 
 
 def wifi(app: App) -> None:
-    @app.screen(
-        "wifi",
-        title="Wi-Fi",
-        kind="list",
-        activity=".wifi.WifiSettings",
-        funcs=[
-            ("toggle", "Use Wi-Fi", "Turn Wi-Fi on or off"),
-            (
-                "network",
-                "Wi-Fi network",
-                "Select a Wi-Fi network to connect to or see its details",
-                "data",
-            ),
-            ("add", "Add network", "Add a Wi-Fi network by name and password"),
-        ],
-        state_key=lambda c: "on" if c.state.wifi else "off",
-    )
+    @app.screen("wifi", state_key=lambda c: "on" if c.state.wifi else "off")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         if not toggle_page(
@@ -97,17 +71,7 @@ def wifi(app: App) -> None:
 
 
 def wifi_connect(app: App) -> None:
-    @app.screen(
-        "wifi_connect",
-        title="Connect to network",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("password", "Password", "Enter the Wi-Fi network's password"),
-            ("connect", "Connect", "Connect to the selected Wi-Fi network"),
-            ("cancel", "Cancel", "Close the dialog without connecting"),
-        ],
-    )
+    @app.screen("wifi_connect")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         ssid = c.arg("ssid")
@@ -141,17 +105,7 @@ def wifi_connect(app: App) -> None:
 
 
 def network_detail(app: App) -> None:
-    @app.screen(
-        "network_detail",
-        title="Network details",
-        kind="detail",
-        funcs=[
-            ("forget", "Forget", "Forget this saved Wi-Fi network"),
-            ("disconnect", "Disconnect", "Disconnect from this Wi-Fi network"),
-            ("connect", "Connect", "Connect to this saved Wi-Fi network"),
-            ("info", "Network details", "Signal strength and security of the network", "data"),
-        ],
-    )
+    @app.screen("network_detail")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         net = find_network(s, c.arg("ssid"))
@@ -183,16 +137,7 @@ def network_detail(app: App) -> None:
 
 
 def add_network(app: App) -> None:
-    @app.screen(
-        "add_network",
-        title="Add network",
-        kind="form",
-        funcs=[
-            ("name", "Network name", "Enter the name (SSID) of the network to add"),
-            ("password", "Password", "Enter the password of the network to add"),
-            ("save", "Save", "Save the new Wi-Fi network"),
-        ],
-    )
+    @app.screen("add_network")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
 
@@ -216,16 +161,7 @@ def add_network(app: App) -> None:
 
 
 def hotspot(app: App) -> None:
-    @app.screen(
-        "hotspot",
-        title="Wi-Fi hotspot",
-        kind="settings",
-        funcs=[
-            ("toggle", "Use Wi-Fi hotspot", "Turn the Wi-Fi hotspot on or off"),
-            ("name", "Hotspot name", "Change the name of the Wi-Fi hotspot"),
-            ("password", "Hotspot password", "Show the Wi-Fi hotspot password", "data"),
-        ],
-    )
+    @app.screen("hotspot")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Wi-Fi hotspot", back=c.back())
@@ -235,35 +171,11 @@ def hotspot(app: App) -> None:
 
 
 def hotspot_name(app: App) -> None:
-    rename_dialog(
-        app,
-        "hotspot_name",
-        title="Hotspot name",
-        attr="hotspot_name",
-        field="Type a new name for the Wi-Fi hotspot",
-        ok="Save the new hotspot name",
-        cancel="Keep the current hotspot name",
-    )
+    rename_dialog(app, "hotspot_name", attr="hotspot_name")
 
 
 def bluetooth(app: App) -> None:
-    @app.screen(
-        "bluetooth",
-        title="Bluetooth",
-        kind="list",
-        activity=".bluetooth.BluetoothSettings",
-        funcs=[
-            ("toggle", "Use Bluetooth", "Turn Bluetooth on or off"),
-            (
-                "device",
-                "Paired device",
-                "A Bluetooth device paired with the phone; open its settings",
-                "data",
-            ),
-            ("pair", "Pair new device", "Search for and pair a new Bluetooth device"),
-        ],
-        state_key=lambda c: "on" if c.state.bluetooth else "off",
-    )
+    @app.screen("bluetooth", state_key=lambda c: "on" if c.state.bluetooth else "off")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         if not toggle_page(
@@ -288,15 +200,7 @@ def bluetooth(app: App) -> None:
 
 
 def bt_device(app: App) -> None:
-    @app.screen(
-        "bt_device",
-        title="Device details",
-        kind="detail",
-        funcs=[
-            ("forget", "Forget", "Unpair this Bluetooth device"),
-            ("name", "Device name", "The paired device's name", "data"),
-        ],
-    )
+    @app.screen("bt_device")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         name = c.arg("name")
@@ -313,14 +217,7 @@ def bt_device(app: App) -> None:
 
 
 def bt_pair(app: App) -> None:
-    @app.screen(
-        "bt_pair",
-        title="Pair new device",
-        kind="list",
-        funcs=[
-            ("device", "Available device", "Pair with this nearby Bluetooth device", "data"),
-        ],
-    )
+    @app.screen("bt_pair")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Pair new device", back=c.back())

@@ -9,20 +9,7 @@ from openmobile_core.sim.patterns import choice_dialog, picker_page, rename_dial
 
 
 def display(app: App) -> None:
-    @app.screen(
-        "display",
-        title="Display",
-        kind="settings",
-        activity=".DisplaySettings",
-        funcs=[
-            ("brightness", "Brightness level", "Change the screen brightness level"),
-            ("adaptive", "Adaptive brightness", "Turn adaptive brightness on or off"),
-            ("dark", "Dark theme", "Turn the dark theme on or off"),
-            ("font", "Font size", "Choose a bigger or smaller font size"),
-            ("timeout", "Screen timeout", "Choose how long until the screen turns off"),
-        ],
-        state_key=lambda c: "dark" if c.state.dark_theme else "",
-    )
+    @app.screen("display", state_key=lambda c: "dark" if c.state.dark_theme else "")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Display", back=c.back())
@@ -34,15 +21,7 @@ def display(app: App) -> None:
 
 
 def brightness(app: App) -> None:
-    @app.screen(
-        "brightness",
-        title="Brightness level",
-        kind="picker",
-        funcs=[
-            ("picker", "Brightness", "Pick the brightness level in percent"),
-            ("done", "Done", "Apply the brightness level"),
-        ],
-    )
+    @app.screen("brightness")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
 
@@ -62,34 +41,15 @@ def brightness(app: App) -> None:
 
 
 def font_size(app: App) -> None:
-    choice_dialog(
-        app, "font_size", title="Font size", options=FONT_SIZES, attr="font_size", what="the font size"
-    )
+    choice_dialog(app, "font_size", options=FONT_SIZES, attr="font_size")
 
 
 def screen_timeout(app: App) -> None:
-    choice_dialog(
-        app,
-        "screen_timeout",
-        title="Screen timeout",
-        options=TIMEOUTS,
-        attr="screen_timeout",
-        what="the screen timeout",
-    )
+    choice_dialog(app, "screen_timeout", options=TIMEOUTS, attr="screen_timeout")
 
 
 def battery(app: App) -> None:
-    @app.screen(
-        "battery",
-        title="Battery",
-        kind="settings",
-        activity=".fuelgauge.PowerUsageSummary",
-        funcs=[
-            ("saver", "Battery Saver", "Turn Battery Saver on or off"),
-            ("percentage", "Battery percentage", "Show or hide the battery percentage in the status bar"),
-            ("level", "Battery level", "The current battery level", "data"),
-        ],
-    )
+    @app.screen("battery")
     def build(c: Ctx) -> None:
         c.ui.app_bar("Battery", back=c.back())
         c.ui.text("84%", size=96, bold=True, h=200, func=c.f("level"))
@@ -98,18 +58,7 @@ def battery(app: App) -> None:
 
 
 def sound(app: App) -> None:
-    @app.screen(
-        "sound",
-        title="Sound & vibration",
-        kind="settings",
-        funcs=[
-            ("ring", "Ring volume", "Change the ring volume"),
-            ("media", "Media volume", "Change the media volume"),
-            ("alarm", "Alarm volume", "Change the alarm volume"),
-            ("dnd", "Do Not Disturb", "Turn Do Not Disturb on or off"),
-            ("vibrate", "Vibrate for calls", "Turn vibration for calls on or off"),
-        ],
-    )
+    @app.screen("sound")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Sound & vibration", back=c.back())
@@ -130,15 +79,7 @@ def sound(app: App) -> None:
 
 
 def volume(app: App) -> None:
-    @app.screen(
-        "volume",
-        title="Volume",
-        kind="picker",
-        funcs=[
-            ("picker", "Volume level", "Pick a volume level from 0 to 10"),
-            ("done", "Done", "Apply the volume level"),
-        ],
-    )
+    @app.screen("volume")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         attr = c.arg("attr", "ring_volume")
@@ -154,18 +95,7 @@ def volume(app: App) -> None:
 
 
 def about(app: App) -> None:
-    @app.screen(
-        "about",
-        title="About phone",
-        kind="detail",
-        activity=".DeviceInfoSettings",
-        funcs=[
-            ("name", "Device name", "Change the phone's device name"),
-            ("model", "Model", "The phone's model", "data"),
-            ("version", "Android version", "The installed Android version", "data"),
-            ("build", "Build number", "The build number of the installed software", "data"),
-        ],
-    )
+    @app.screen("about")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("About phone", back=c.back())
@@ -176,12 +106,4 @@ def about(app: App) -> None:
 
 
 def device_name(app: App) -> None:
-    rename_dialog(
-        app,
-        "device_name",
-        title="Device name",
-        attr="device_name",
-        field="Type a new device name",
-        ok="Save the new device name",
-        cancel="Keep the current device name",
-    )
+    rename_dialog(app, "device_name", attr="device_name")

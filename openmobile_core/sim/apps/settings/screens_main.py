@@ -51,21 +51,7 @@ SEARCH_TARGETS = [
 
 
 def main(app: App) -> None:
-    @app.screen(
-        "main",
-        title="Settings",
-        kind="settings",
-        activity=".Settings",
-        funcs=[
-            ("search", "Search settings", "Search all settings by name"),
-            ("network", "Network & internet", "Open Wi-Fi, hotspot and airplane mode settings"),
-            ("devices", "Connected devices", "Open Bluetooth and paired devices"),
-            ("display", "Display", "Open brightness, dark theme, font size and screen timeout settings"),
-            ("battery", "Battery", "Open battery saver and battery percentage settings"),
-            ("sound", "Sound & vibration", "Open volume, Do Not Disturb and vibration settings"),
-            ("about", "About phone", "Open device name, model and Android version information"),
-        ],
-    )
+    @app.screen("main")
     def build(c: Ctx) -> None:
         s: SettingsState = c.state
         c.ui.app_bar("Settings", actions=(("search", "Search settings", c.go("search"), c.f("search")),))
@@ -75,15 +61,7 @@ def main(app: App) -> None:
 
 
 def search(app: App) -> None:
-    @app.screen(
-        "search",
-        title="Search settings",
-        kind="search",
-        funcs=[
-            ("query", "Search field", "Type to filter settings by name"),
-            ("result", "Search result", "Open the matching settings page"),
-        ],
-    )
+    @app.screen("search")
     def build(c: Ctx) -> None:
         c.ui.app_bar("Search settings", back=c.back())
         c.ui.field("query", "Search settings", hint="Search settings", func=c.f("query"))

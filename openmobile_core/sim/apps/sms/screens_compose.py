@@ -21,20 +21,7 @@ from openmobile_core.sim.apps.sms.widgets import compose, opener, search_key, wh
 def new_conversation(app: App) -> None:
     """The new-conversation form: pick a recipient from the suggestions or type a number, then write."""
 
-    @app.screen(
-        "new_conversation",
-        title="New conversation",
-        kind="form",
-        activity=".activities.NewConversationActivity",
-        funcs=[
-            ("to", "To", "Type a contact name or phone number to find the recipient"),
-            ("suggestion", "Contact suggestion", "Pick a matching contact as the recipient", "data"),
-            ("recipient", "Recipient", "The chosen recipient; tap to pick another one"),
-            ("compose", "Message", "Type the text of the new message"),
-            ("send", "Send", "Send the message and open the conversation"),
-        ],
-        state_key=lambda c: "to" if c.arg("to") else "",
-    )
+    @app.screen("new_conversation", state_key=lambda c: "to" if c.arg("to") else "")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         c.ui.app_bar("New conversation", back=c.back())
@@ -112,17 +99,7 @@ def _recipients(c: Ctx, s: SmsState, q: str) -> None:
 def search(app: App) -> None:
     """Search over messages and contact names, conversations first."""
 
-    @app.screen(
-        "search",
-        title="Search",
-        kind="search",
-        funcs=[
-            ("query", "Search", "Type text to search messages and contact names"),
-            ("result", "Search result", "A matching conversation or message; tap to open it", "data"),
-            ("clear", "Clear", "Clear the search text"),
-        ],
-        state_key=lambda c: search_key(c),
-    )
+    @app.screen("search", state_key=lambda c: search_key(c))
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         c.ui.app_bar(

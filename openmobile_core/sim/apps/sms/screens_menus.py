@@ -22,14 +22,9 @@ def main_more(app: App) -> None:
         app,
         "main_more",
         items=[
-            (
-                "archived",
-                "Archived conversations",
-                "Open the list of archived conversations",
-                opens("archived"),
-            ),
-            ("read_all", "Mark all as read", "Mark every conversation as read", does(_read_all)),
-            ("settings", "Settings", "Open the app's settings", opens("settings")),
+            ("archived", opens("archived")),
+            ("read_all", does(_read_all)),
+            ("settings", opens("settings")),
         ],
     )
 
@@ -37,19 +32,7 @@ def main_more(app: App) -> None:
 def thread_more(app: App) -> None:
     """A conversation's overflow menu: details, unread, archive, block, delete."""
 
-    @app.screen(
-        "thread_more",
-        title="Conversation options",
-        kind="menu",
-        overlay=True,
-        funcs=[
-            ("details", "Details", "Show the conversation's contact, number and message counts"),
-            ("unread", "Mark as unread", "Mark this conversation as unread and close it"),
-            ("archive", "Archive", "Archive or unarchive this conversation"),
-            ("block", "Block number", "Block or unblock this conversation's phone number"),
-            ("delete", "Delete conversation", "Delete this conversation and all its messages"),
-        ],
-    )
+    @app.screen("thread_more")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         t = find_thread(s, c.arg("tid"))
@@ -82,19 +65,7 @@ def thread_more(app: App) -> None:
 def thread_menu(app: App) -> None:
     """The long-press menu of a conversation in a list."""
 
-    @app.screen(
-        "thread_menu",
-        title="Conversation actions",
-        kind="menu",
-        overlay=True,
-        funcs=[
-            ("delete", "Delete", "Delete this conversation after a confirmation"),
-            ("read", "Mark as read/unread", "Mark this conversation as read or as unread"),
-            ("archive", "Archive", "Archive or unarchive this conversation"),
-            ("block", "Block number", "Block or unblock this conversation's phone number"),
-            ("copy", "Copy number", "Copy the conversation's phone number to the clipboard"),
-        ],
-    )
+    @app.screen("thread_menu")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         t = find_thread(s, c.arg("tid"))
@@ -129,18 +100,7 @@ def thread_menu(app: App) -> None:
 def message_menu(app: App) -> None:
     """The long-press menu of a message: copy, forward, delete, with its time."""
 
-    @app.screen(
-        "message_menu",
-        title="Message actions",
-        kind="menu",
-        overlay=True,
-        funcs=[
-            ("copy", "Copy text", "Copy the message text to the clipboard"),
-            ("forward", "Forward", "Send this message's text to another contact"),
-            ("delete", "Delete", "Delete this message after a confirmation"),
-            ("time", "Sent or received time", "When the message was sent or received", "data"),
-        ],
-    )
+    @app.screen("message_menu")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         t = find_thread(s, c.arg("tid"))
@@ -170,11 +130,8 @@ def delete_dialog(app: App) -> None:
     confirm_dialog(
         app,
         "delete_dialog",
-        title="Delete",
         confirm_id="confirm",
-        confirm="Confirm deleting the conversation or message",
-        cancel="Close the dialog without deleting anything",
-        subject=("what", "What will be deleted", "Which conversation or message is about to be deleted"),
+        subject="what",
         heading="Delete",
         message=lambda c: wrap(_question(c) + " This cannot be undone.", T.SMALL, 820, max_lines=2),
         on_confirm=_delete,

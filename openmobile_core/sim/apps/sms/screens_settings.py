@@ -19,24 +19,7 @@ from openmobile_core.sim.patterns import choice_dialog, switch
 def settings(app: App) -> None:
     """The settings page: appearance, messaging switches, blocked numbers."""
 
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity=".activities.SettingsActivity",
-        funcs=[
-            ("theme", "Theme", "Choose the app's colour theme"),
-            ("font", "Font size", "Choose the text size of messages"),
-            ("delivery", "Delivery reports", "Turn delivery reports for sent messages on or off"),
-            (
-                "enter",
-                "Send on Enter",
-                "Choose whether the Enter key sends the message or adds a new line",
-            ),
-            ("counter", "Character counter", "Show or hide the character counter while typing"),
-            ("blocked", "Blocked numbers", "Open the list of blocked phone numbers"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         c.ui.app_bar("Settings", back=c.back())
@@ -65,36 +48,18 @@ def settings(app: App) -> None:
 
 def font_size(app: App) -> None:
     """The message text size choice."""
-    choice_dialog(
-        app,
-        "font_size",
-        title="Font size",
-        options=FONT_SIZES,
-        attr="font_size",
-        what="the text size of messages",
-    )
+    choice_dialog(app, "font_size", options=FONT_SIZES, attr="font_size")
 
 
 def theme(app: App) -> None:
     """The colour theme choice."""
-    choice_dialog(app, "theme", title="Theme", options=THEMES, attr="theme", what="the app's colour theme")
+    choice_dialog(app, "theme", options=THEMES, attr="theme")
 
 
 def blocked(app: App) -> None:
     """The blocked numbers: block a typed number, tap one to unblock it."""
 
-    @app.screen(
-        "blocked",
-        title="Blocked numbers",
-        kind="list",
-        activity=".activities.ManageBlockedNumbersActivity",
-        funcs=[
-            ("number", "Blocked number", "A blocked phone number; tap it to unblock it", "data"),
-            ("field", "Number to block", "Type a phone number to block"),
-            ("add", "Block", "Block the typed phone number"),
-        ],
-        state_key=lambda c: "" if c.state.blocked else "empty",
-    )
+    @app.screen("blocked", state_key=lambda c: "" if c.state.blocked else "empty")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
 

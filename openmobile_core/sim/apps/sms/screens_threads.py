@@ -33,23 +33,7 @@ from openmobile_core.sim.apps.sms.widgets import (
 def main(app: App) -> None:
     """The conversation list, newest first, unread ones in bold."""
 
-    @app.screen(
-        "main",
-        title="Conversations",
-        kind="list",
-        funcs=[
-            (
-                "thread",
-                "Conversation",
-                "Open a conversation (contact, latest message and time); long-press it for actions",
-                "data",
-            ),
-            ("new", "Start conversation", "Start a new conversation with a contact or phone number"),
-            ("search", "Search", "Search messages and contact names"),
-            ("more", "More options", "Open archived conversations, mark all as read or settings"),
-        ],
-        state_key=lambda c: "" if inbox(c.state) else "empty",
-    )
+    @app.screen("main", state_key=lambda c: "" if inbox(c.state) else "empty")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         c.ui.app_bar(
@@ -75,25 +59,7 @@ def main(app: App) -> None:
 def thread(app: App) -> None:
     """One conversation: its bubbles and the compose bar (or Unblock when blocked)."""
 
-    @app.screen(
-        "thread",
-        title="Conversation",
-        kind="detail",
-        activity=".activities.ThreadActivity",
-        funcs=[
-            (
-                "message",
-                "Message",
-                "A message of the conversation; long-press to copy, forward or delete it",
-                "data",
-            ),
-            ("compose", "Type a message", "Type the text of a reply"),
-            ("send", "Send", "Send the typed message to this contact"),
-            ("more", "More options", "Open conversation details, archive, block and delete"),
-            ("unblock", "Unblock", "Unblock this number so that messages can be sent to it again"),
-        ],
-        state_key=lambda c: thread_key(c),
-    )
+    @app.screen("thread", state_key=lambda c: thread_key(c))
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         t = find_thread(s, c.arg("tid"))
@@ -131,17 +97,7 @@ def thread(app: App) -> None:
 def details(app: App) -> None:
     """A conversation's contact, message counts and status, with Delete and Block."""
 
-    @app.screen(
-        "details",
-        title="Conversation details",
-        kind="detail",
-        funcs=[
-            ("contact", "Contact", "The conversation's contact name and phone number", "data"),
-            ("stats", "Messages", "How many messages were received and sent, first and last", "data"),
-            ("block", "Block number", "Block or unblock this conversation's phone number"),
-            ("delete", "Delete conversation", "Delete this conversation after a confirmation"),
-        ],
-    )
+    @app.screen("details")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         t = find_thread(s, c.arg("tid"))
@@ -171,23 +127,7 @@ def details(app: App) -> None:
 def archived(app: App) -> None:
     """The archived conversations, with Delete all."""
 
-    @app.screen(
-        "archived",
-        title="Archived conversations",
-        kind="list",
-        activity=".activities.ArchivedConversationsActivity",
-        funcs=[
-            (
-                "thread",
-                "Archived conversation",
-                "Open an archived conversation; long-press it for actions",
-                "data",
-            ),
-            ("delete_all", "Delete all", "Delete all archived conversations after a confirmation"),
-            ("count", "Archived count", "How many conversations are archived", "data"),
-        ],
-        state_key=lambda c: "" if archived_threads(c.state) else "empty",
-    )
+    @app.screen("archived", state_key=lambda c: "" if archived_threads(c.state) else "empty")
     def build(c: Ctx) -> None:
         s: SmsState = c.state
         threads = archived_threads(s)

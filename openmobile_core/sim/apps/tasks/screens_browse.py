@@ -27,21 +27,7 @@ def _search_hits(c: Ctx) -> list[Task]:
 def main(app: App) -> None:
     """The task list of the current filter or list, with chips and checkboxes."""
 
-    @app.screen(
-        "main",
-        title="Task list",
-        kind="list",
-        funcs=[
-            ("task", "Task", "A task with its due date, list and priority; open it to edit", "data"),
-            ("complete", "Complete", "Mark the task as completed, or as not completed again"),
-            ("chip", "Filter chips", "Show My Tasks, Today, Upcoming or Completed tasks"),
-            ("drawer", "Filters and lists", "Open the drawer with all filters and task lists"),
-            ("search", "Search", "Search tasks by title or description"),
-            ("more", "More options", "Open the menu with Sort, Clear completed, Lists and Settings"),
-            ("add", "Add task", "Create a new task"),
-        ],
-        state_key=_main_key,
-    )
+    @app.screen("main", state_key=_main_key)
     def build(c: Ctx) -> None:
         s: TasksState = c.state
         today = c.now().date()
@@ -72,16 +58,7 @@ def main(app: App) -> None:
 def filters(app: App) -> None:
     """The drawer: filters and task lists with their counts."""
 
-    @app.screen(
-        "filters",
-        title="Filters and lists",
-        kind="list",
-        funcs=[
-            ("filter", "Filter", "Show the tasks of this filter: My Tasks, Today, Upcoming or Completed"),
-            ("list", "Task list", "Show the open tasks of this task list", "data"),
-            ("manage", "Manage lists", "Create, rename or delete task lists"),
-        ],
-    )
+    @app.screen("filters")
     def build(c: Ctx) -> None:
         s: TasksState = c.state
         today = c.now().date()
@@ -131,13 +108,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        title="Search tasks",
-        funcs=[
-            ("query", "Search field", "Type part of a task's title or description to filter the tasks"),
-            ("clear", "Clear", "Clear the search text"),
-            ("result", "Task", "A matching task; open it to edit", "data"),
-            ("complete", "Complete", "Mark the matching task as completed or not completed"),
-        ],
         state_key=lambda c: "" if _search_hits(c) else "none",
         bar_title="Search",
         label="Search tasks",
@@ -160,15 +130,10 @@ def menu(app: App) -> None:
         app,
         "menu",
         items=[
-            (
-                "sort",
-                "Sort",
-                "Choose how tasks are ordered: by due date, priority or title",
-                opens("sort"),
-            ),
-            ("clear", "Clear completed", "Delete all completed tasks", does(_clear)),
-            ("lists", "Manage lists", "Create, rename or delete task lists", opens("lists")),
-            ("settings", "Settings", "Open the Tasks settings", opens("settings")),
+            ("sort", opens("sort")),
+            ("clear", does(_clear)),
+            ("lists", opens("lists")),
+            ("settings", opens("settings")),
         ],
     )
 
@@ -176,18 +141,7 @@ def menu(app: App) -> None:
 def settings(app: App) -> None:
     """The settings page: completed tasks, delete confirmation, new-task defaults."""
 
-    @app.screen(
-        "settings",
-        title="Settings",
-        kind="settings",
-        activity="org.tasks.preferences.MainPreferences",
-        funcs=[
-            ("completed", "Show completed tasks", "Show or hide completed tasks in My Tasks and lists"),
-            ("confirm", "Confirm delete", "Ask for confirmation before deleting a task"),
-            ("priority", "Default priority", "Choose the priority new tasks get"),
-            ("list", "Default list", "Choose the list new tasks are added to"),
-        ],
-    )
+    @app.screen("settings")
     def build(c: Ctx) -> None:
         s: TasksState = c.state
         c.ui.app_bar("Settings", back=c.back())

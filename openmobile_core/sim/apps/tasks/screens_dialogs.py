@@ -15,11 +15,9 @@ from openmobile_core.sim.views import Entry
 def _choice(
     app: App,
     screen: str,
-    title: str,
     options: Callable[[Ctx], list[tuple[str, Any]]],
     key: str,
     default_attr: str,
-    what: str,
 ) -> None:
     """A single-choice dialog writing the editor's ``key`` arg, or ``default_attr`` of the state
     when opened from settings (``target="default"``) or when ``key`` is empty."""
@@ -39,7 +37,7 @@ def _choice(
         else:
             below.args[key] = value
 
-    choice_dialog(app, screen, title=title, options=options, current=current, choose=choose, what=what)
+    choice_dialog(app, screen, options=options, current=current, choose=choose)
 
 
 def priority(app: App) -> None:
@@ -47,11 +45,9 @@ def priority(app: App) -> None:
     _choice(
         app,
         "priority",
-        "Priority",
         lambda c: [(D.PRIORITY_LABELS[p], p) for p in D.PRIORITIES],
         "priority",
         "default_priority",
-        "the task's priority",
     )
 
 
@@ -60,11 +56,9 @@ def list_choice(app: App) -> None:
     _choice(
         app,
         "list_choice",
-        "List",
         lambda c: [(n, n) for n in c.state.lists],
         "list",
         "default_list",
-        "the task list",
     )
 
 
@@ -73,11 +67,9 @@ def sort(app: App) -> None:
     _choice(
         app,
         "sort",
-        "Sort",
         lambda c: [(D.SORT_LABELS[k], k) for k in D.SORTS],
         "",
         "sort",
-        "how tasks are ordered: by due date, priority or title",
     )
 
 

@@ -25,22 +25,7 @@ FULL_WEEKDAYS = T.WEEKDAY_NAMES
 def edit(app: App) -> None:
     """The task editor; nothing is saved until Save."""
 
-    @app.screen(
-        "edit",
-        title="Task editor",
-        kind="form",
-        activity="com.todoroo.astrid.activity.TaskEditActivity",
-        funcs=[
-            ("title", "Task title", "Type the task's title"),
-            ("description", "Description", "Type notes or details for the task"),
-            ("due", "Due date", "Pick the task's due date or remove it"),
-            ("priority", "Priority", "Choose the task's priority: high, medium, low or none"),
-            ("list", "List", "Choose which task list the task belongs to"),
-            ("done", "Completed", "Mark the task as completed or not completed"),
-            ("delete", "Delete", "Delete this task"),
-            ("save", "Save", "Save the task with the entered details"),
-        ],
-    )
+    @app.screen("edit")
     def build(c: Ctx) -> None:
         s: TasksState = c.state
         a = c.entry.args
@@ -131,20 +116,7 @@ def _fields(c: Ctx, task: Task | None, a: dict[str, Any], save: Callable[[], Non
 def due_picker(app: App) -> None:
     """The due-date picker: quick dates and date wheels."""
 
-    @app.screen(
-        "due_picker",
-        title="Due date",
-        kind="picker",
-        funcs=[
-            ("quick", "Quick dates", "Pick today, tomorrow or next week as the due date"),
-            ("day", "Day", "Pick the day of the month"),
-            ("month", "Month", "Pick the month"),
-            ("year", "Year", "Pick the year"),
-            ("ok", "OK", "Use the picked date as the task's due date"),
-            ("clear", "Clear", "Remove the task's due date"),
-            ("cancel", "Cancel", "Keep the task's previous due date"),
-        ],
-    )
+    @app.screen("due_picker")
     def build(c: Ctx) -> None:
         a = c.entry.args
         today = c.now().date()

@@ -11,20 +11,7 @@ from openmobile_core.sim.patterns import confirm_dialog
 def lists(app: App) -> None:
     """The task lists with their open-task counts."""
 
-    @app.screen(
-        "lists",
-        title="Manage lists",
-        kind="list",
-        funcs=[
-            (
-                "list",
-                "Task list",
-                "A task list with its number of open tasks; rename or delete it",
-                "data",
-            ),
-            ("new", "New list", "Create a new task list"),
-        ],
-    )
+    @app.screen("lists")
     def build(c: Ctx) -> None:
         s: TasksState = c.state
         c.ui.app_bar("Lists", back=c.back())
@@ -47,18 +34,7 @@ def lists(app: App) -> None:
 def list_name(app: App) -> None:
     """The dialog naming a new list or renaming (or deleting) one."""
 
-    @app.screen(
-        "list_name",
-        title="List name",
-        kind="dialog",
-        overlay=True,
-        funcs=[
-            ("name", "List name", "Type the task list's name"),
-            ("save", "Save", "Create the list, or save its new name"),
-            ("delete", "Delete list", "Delete this list and its tasks"),
-            ("cancel", "Cancel", "Close without changes"),
-        ],
-    )
+    @app.screen("list_name")
     def build(c: Ctx) -> None:
         s: TasksState = c.state
         old = c.arg("name")
@@ -94,9 +70,6 @@ def delete_list(app: App) -> None:
     confirm_dialog(
         app,
         "delete_list",
-        title="Delete list",
-        confirm="Delete the list and all of its tasks",
-        cancel="Keep the list",
         heading=lambda c: f'Delete "{c.arg("name")}"?',
         message=_doomed,
         on_confirm=lambda c: D.delete_list(c.state, c.arg("name")),

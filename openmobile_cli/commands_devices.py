@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, fail, print_table
+from openmobile_cli.context import JsonOption, console, ctx_of, fail, print_table
 from openmobile_core.errors import OpenMobileError
 
 
@@ -29,7 +29,7 @@ def register(app: typer.Typer) -> None:
         timeout: Annotated[
             float | None, typer.Option("--timeout", help="seconds per health check (default: config)")
         ] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
+        as_json: JsonOption = False,
     ) -> None:
         """Health of every device in the pool: a screenshot and a hierarchy within the timeout."""
         from openmobile_core.device.pool import DevicePool

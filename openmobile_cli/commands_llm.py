@@ -9,13 +9,12 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, fail, print_table
+from openmobile_cli.context import JsonOption, RunOption, console, ctx_of, fail, open_store, print_table
 from openmobile_core.config import ROLES
 from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.llm import ModelClient, resolve_api_keys
 from openmobile_core.llm.prompts.ping import PING, PingInput
 from openmobile_core.llm.retry import RetryPolicy
-from openmobile_core.store import Store
 from openmobile_core.store.llm_calls import CostRow, LlmCallRepo
 
 
@@ -48,7 +47,7 @@ def register(app: typer.Typer) -> None:
     def check(
         ctx: typer.Context,
         role: Annotated[str, typer.Option("--role", "-r", help=f"one of: {', '.join(ROLES)}")] = "judge",
-        as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
+        as_json: JsonOption = False,
     ) -> None:
         """Send one tiny JSON request to the role's model (bypassing the cache); print model, latency, cost."""
         settings = ctx_of(ctx).settings()
@@ -98,12 +97,11 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def costs(
         ctx: typer.Context,
-        run: Annotated[str | None, typer.Option("--run", help="only this run")] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
+        run: RunOption = None,
+        as_json: JsonOption = False,
     ) -> None:
         """Tokens and cost per role and model, from the llm_calls ledger (cache hits cost nothing)."""
-        settings = ctx_of(ctx).settings()
-        with Store(settings.data_dir) as store:
+        with open_store(ctx) as store:
             rows = LlmCallRepo(store).costs(run)
         known = [r.cost for r in rows if r.cost is not None]
         total = sum(known) if known else (0.0 if rows and all(r.unpriced_calls == 0 for r in rows) else None)

@@ -14,7 +14,7 @@ import typer
 from rich import box
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, fail, print_table
+from openmobile_cli.context import JsonOption, console, ctx_of, fail, print_table
 
 
 def register(app: typer.Typer) -> None:
@@ -29,7 +29,7 @@ def register(app: typer.Typer) -> None:
 
     @sim.command("apps")
     def apps(
-        as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
+        as_json: JsonOption = False,
     ) -> None:
         """One row per app: package, label, number of screen templates and functionalities."""
         from openmobile_core.sim.catalog import catalog

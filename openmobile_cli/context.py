@@ -1,12 +1,15 @@
-"""What every command shares: the effective settings, read once, and a console that prints tables
-whole (identifiers are never cut, on a terminal or in a pipe)."""
+"""What every command shares: the effective settings, read once, the store they name, the common
+options, and a console that prints tables whole (identifiers are never cut, on a terminal or in a
+pipe)."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
@@ -14,9 +17,13 @@ from rich.table import Table
 
 from openmobile_core.config import Settings, load_config
 from openmobile_core.errors import ConfigError, OpenMobileError
+from openmobile_core.store import Store
 
 console = Console()
 err_console = Console(stderr=True)
+
+RunOption = Annotated[str | None, typer.Option("--run", help="only this run")]
+JsonOption = Annotated[bool, typer.Option("--json", help="machine-readable output")]
 
 
 @dataclass
@@ -53,6 +60,13 @@ def ctx_of(ctx: typer.Context) -> AppContext:
     if not isinstance(obj, AppContext):
         raise RuntimeError("CLI context not initialised")
     return obj
+
+
+@contextmanager
+def open_store(ctx: typer.Context) -> Iterator[Store]:
+    """The store of the effective settings' data directory, open for the ``with`` block."""
+    with Store(ctx_of(ctx).settings().data_dir) as store:
+        yield store
 
 
 def fail(exc: OpenMobileError | str, code: int = 1) -> typer.Exit:

@@ -23,10 +23,18 @@ import yaml
 from rich.table import Table
 from typer.core import TyperGroup
 
-from openmobile_cli.context import AppContext, console, ctx_of, err_console, print_table
+from openmobile_cli.context import (
+    AppContext,
+    JsonOption,
+    RunOption,
+    console,
+    ctx_of,
+    err_console,
+    open_store,
+    print_table,
+)
 from openmobile_core.config import redacted
 from openmobile_core.errors import ConfigError, OpenMobileError
-from openmobile_core.store import Store
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.runs import RunRepo
 
@@ -110,12 +118,11 @@ def config_show(
 @app.command()
 def status(
     ctx: typer.Context,
-    run: Annotated[str | None, typer.Option("--run", help="only this run")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
+    run: RunOption = None,
+    as_json: JsonOption = False,
 ) -> None:
     """One row per shard: run, stage, app, status, attempts, no-op steps (explore), last error."""
-    settings = ctx_of(ctx).settings()
-    with Store(settings.data_dir) as store:
+    with open_store(ctx) as store:
         shards = RunRepo(store).shards(run_id=run)
         explored = ExplorationRepo(store)
         noop = {r: explored.noop_steps(r) for r in sorted({s.run_id for s in shards if s.stage == "explore"})}

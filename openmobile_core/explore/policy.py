@@ -22,7 +22,7 @@ from openmobile_core.ui.element import UIElement
 
 MoveKind = Literal["click", "long_press", "type", "scroll_up", "scroll_down", "back"]
 
-__all__ = ["ExplorationLedger", "Frontier", "Move", "MoveKind", "Policy", "RandomWalk", "make_policy"]
+__all__ = ["Choices", "ExplorationLedger", "Frontier", "Move", "MoveKind", "Policy", "RandomWalk", "make_policy"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,64 +60,72 @@ def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) ->
     return Move("click", element)
 
 
-def _candidates(obs: Observation, ledger: ExplorationLedger) -> list[UIElement]:
-    return [e for e in obs.interactable if e.signature() not in ledger.blacklist]
+@dataclass(frozen=True, slots=True)
+class Choices:
+    """What a policy picks among on one screen: the candidate elements (interactable, not
+    blacklisted) and the scroll moves offered (back is always there)."""
+
+    elements: list[UIElement]
+    scrolls: tuple[ScrollKind, ...]
 
 
-def _scrolls(obs: Observation, scrolls: tuple[ScrollKind, ...] | None) -> tuple[ScrollKind, ...]:
-    return offered_by_hierarchy(obs.elements) if scrolls is None else scrolls
+class _ConfiguredPolicy:
+    """What both policies share: their config, and ``choose`` narrowing the screen to the
+    candidates (interactable, not blacklisted) and the scroll moves offered before ``pick``."""
+
+    name = ""
+
+    def __init__(self, cfg: ExploreConfig) -> None:
+        self.cfg = cfg
+
+    def choose(
+        self,
+        obs: Observation,
+        ledger: ExplorationLedger,
+        rng: random.Random,
+        scrolls: tuple[ScrollKind, ...] | None = None,
+    ) -> Move:
+        """See ``Policy.choose``."""
+        candidates = [e for e in obs.interactable if e.signature() not in ledger.blacklist]
+        offered = offered_by_hierarchy(obs.elements) if scrolls is None else scrolls
+        return self.pick(obs, ledger, rng, Choices(candidates, offered))
+
+    def pick(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random, on: Choices) -> Move:
+        """The next move among the candidates, the scrolls offered and back (``on``)."""
+        raise NotImplementedError
 
 
-class RandomWalk:
+class RandomWalk(_ConfiguredPolicy):
     """The paper's walk over the interactable, non-blacklisted elements (weight ``element_weight``,
     uniform among them), plus our moves: each offered scroll direction with ``scroll_weight`` and
     back with ``back_weight``."""
 
     name = "random"
 
-    def __init__(self, cfg: ExploreConfig) -> None:
-        self.cfg = cfg
-
-    def choose(
-        self,
-        obs: Observation,
-        ledger: ExplorationLedger,
-        rng: random.Random,
-        scrolls: tuple[ScrollKind, ...] | None = None,
-    ) -> Move:
-        elements = _candidates(obs, ledger)
-        kinds: list[str] = [*_scrolls(obs, scrolls), "back"]
+    def pick(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random, on: Choices) -> Move:
+        kinds: list[str] = [*on.scrolls, "back"]
         weights = [self.cfg.scroll_weight] * (len(kinds) - 1) + [self.cfg.back_weight]
-        if elements:
+        if on.elements:
             kinds.insert(0, "element")
             weights.insert(0, self.cfg.element_weight)
         kind = rng.choices(kinds, weights=weights)[0]
         if kind == "element":
-            return _element_move(rng.choice(elements), self.cfg, rng)
+            return _element_move(rng.choice(on.elements), self.cfg, rng)
         return Move(kind)  # type: ignore[arg-type]
 
 
-class Frontier:
+class Frontier(_ConfiguredPolicy):
     """Prefer what this app has never been tried on: untried elements first, then the least tried.
     Back and the offered scrolls on a screen count as pseudo-elements of that screen, so they get
     tried too (their tries are counted in the ledger, never blacklisted)."""
 
     name = "frontier"
 
-    def __init__(self, cfg: ExploreConfig) -> None:
-        self.cfg = cfg
-
-    def choose(
-        self,
-        obs: Observation,
-        ledger: ExplorationLedger,
-        rng: random.Random,
-        scrolls: tuple[ScrollKind, ...] | None = None,
-    ) -> Move:
+    def pick(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random, on: Choices) -> Move:
         options: list[tuple[str, Move | None, UIElement | None]] = [
-            (e.signature(), None, e) for e in _candidates(obs, ledger)
+            (e.signature(), None, e) for e in on.elements
         ]
-        pseudo: list[MoveKind] = ["back", *sorted(_scrolls(obs, scrolls))]
+        pseudo: list[MoveKind] = ["back", *sorted(on.scrolls)]
         for kind in pseudo:
             options.append((self.pseudo_key(Move(kind), obs), Move(kind), None))
 

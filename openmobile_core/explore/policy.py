@@ -22,7 +22,16 @@ from openmobile_core.ui.element import UIElement
 
 MoveKind = Literal["click", "long_press", "type", "scroll_up", "scroll_down", "back"]
 
-__all__ = ["Choices", "ExplorationLedger", "Frontier", "Move", "MoveKind", "Policy", "RandomWalk", "make_policy"]
+__all__ = [
+    "Choices",
+    "ExplorationLedger",
+    "Frontier",
+    "Move",
+    "MoveKind",
+    "Policy",
+    "RandomWalk",
+    "make_policy",
+]
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,9 +1,13 @@
 """One driver for the simulated phone in tests: find elements by label, text, content-desc or id; tap,
-long-press and type into them; read an app's state and run its checks."""
+long-press and type into them; read an app's state and run its checks. ``app_fixtures`` gives an
+app's test module its ``phone`` and ``d`` fixtures."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
+
+import pytest
 
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.checks import Check
@@ -112,3 +116,20 @@ class SimDriver:
 
     def check(self, name: str, *args: Any) -> bool:
         return Check(self.package, name, args)(self.phone)
+
+
+def app_fixtures(package: str) -> tuple[Callable[[], Phone], Callable[[Phone], SimDriver]]:
+    """The fixtures of an app's test module, ``phone, d = app_fixtures(PKG)``: ``phone``, a seed-0
+    phone with ``package`` launched, and ``d``, a driver of ``package`` on it."""
+
+    @pytest.fixture
+    def phone() -> Phone:
+        p = Phone(seed=0)
+        p.launch(package)
+        return p
+
+    @pytest.fixture
+    def d(phone: Phone) -> SimDriver:
+        return SimDriver(phone, package)
+
+    return phone, d

@@ -243,9 +243,16 @@ def search_screen(
 ) -> None:
     """A search page: an app bar with a clear action (``clear``), the ``query`` field and the
     ``hits`` as rows drawn by ``row``; ``no_hits`` shows when there are none (once a query is typed
-    with ``typed_only``). The template declares query, clear and the functionalities ``row`` uses."""
+    with ``typed_only``). The template declares query, clear and the functionalities ``row`` uses.
+    The state key, unless ``state_key`` is given, says whether there are hits: "none" when there
+    are none, else "" (with ``typed_only``: "" until a query is typed, then "hits" or "none")."""
 
-    @app.screen(id, state_key=state_key)
+    def hits_key(c: Ctx) -> str:
+        if not typed_only:
+            return "" if hits(c) else "none"
+        return "" if not c.form("query").strip() else ("hits" if hits(c) else "none")
+
+    @app.screen(id, state_key=state_key or hits_key)
     def search(c: Ctx) -> None:
         c.ui.app_bar(
             bar_title,

@@ -5,30 +5,19 @@ from __future__ import annotations
 
 import random
 
-import pytest
-
 from openmobile_core.sim.apps.clock import ClockApp
 from openmobile_core.sim.apps.clock.state import DAYS
 from openmobile_core.sim.catalog import template_ids
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import Phone
 from openmobile_core.sim.walk import random_walk
-from tests.sim_driver import SimDriver
+from tests.sim_driver import SimDriver, app_fixtures
 
 PKG = "com.google.android.deskclock"
 CHECK = ClockApp().checkers()
 
 
-@pytest.fixture
-def phone() -> Phone:
-    p = Phone(seed=0)
-    p.launch(PKG)
-    return p
-
-
-@pytest.fixture
-def d(phone: Phone) -> SimDriver:
-    return SimDriver(phone, PKG)
+phone, d = app_fixtures(PKG)
 
 
 def _new_alarm_typed(d: SimDriver, hour: str, minute: str, pm: bool) -> None:

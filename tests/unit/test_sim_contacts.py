@@ -5,30 +5,19 @@ from __future__ import annotations
 
 import random
 
-import pytest
-
 from openmobile_core.sim.apps.contacts import ContactsApp
 from openmobile_core.sim.apps.contacts.state import digits, full_name
 from openmobile_core.sim.catalog import template_ids
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import Phone
 from openmobile_core.sim.walk import random_walk
-from tests.sim_driver import SimDriver
+from tests.sim_driver import SimDriver, app_fixtures
 
 PKG = "com.google.android.contacts"
 CHECK = ContactsApp().checkers()
 
 
-@pytest.fixture
-def phone() -> Phone:
-    p = Phone(seed=0)
-    p.launch(PKG)
-    return p
-
-
-@pytest.fixture
-def d(phone: Phone) -> SimDriver:
-    return SimDriver(phone, PKG)
+phone, d = app_fixtures(PKG)
 
 
 def _open(d: SimDriver, name: str) -> None:

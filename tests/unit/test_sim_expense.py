@@ -4,11 +4,9 @@ from __future__ import annotations
 
 from datetime import date
 
-import pytest
-
 from openmobile_core.sim.apps.expense.state import money, parse_cents, week_start
 from openmobile_core.sim.phone import Phone
-from tests.sim_driver import SimDriver
+from tests.sim_driver import SimDriver, app_fixtures
 
 EXPENSE = "com.arduia.expense"
 
@@ -31,16 +29,7 @@ def _template(d: SimDriver) -> str:
     return d.phone.frame().screen.template_id
 
 
-@pytest.fixture
-def phone() -> Phone:
-    p = Phone(seed=0)
-    p.launch(EXPENSE)
-    return p
-
-
-@pytest.fixture
-def d(phone: Phone) -> SimDriver:
-    return SimDriver(phone, EXPENSE)
+phone, d = app_fixtures(EXPENSE)
 
 
 def test_seeded_expenses_are_realistic():

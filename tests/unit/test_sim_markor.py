@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import pytest
-
 from openmobile_core.sim.phone import Phone
-from tests.sim_driver import SimDriver
+from tests.sim_driver import SimDriver, app_fixtures
 
 MARKOR = "net.gsantner.markor"
 
@@ -14,16 +12,7 @@ def _template(d: SimDriver) -> str:
     return d.phone.frame().screen.template_id
 
 
-@pytest.fixture
-def phone() -> Phone:
-    p = Phone(seed=0)
-    p.launch(MARKOR)
-    return p
-
-
-@pytest.fixture
-def d(phone: Phone) -> SimDriver:
-    return SimDriver(phone, MARKOR)
+phone, d = app_fixtures(MARKOR)
 
 
 def test_seeded_tree_is_realistic_and_deterministic():

@@ -17,21 +17,12 @@ from openmobile_core.sim.catalog import catalog, template_ids, template_of
 from openmobile_core.sim.phone import LAUNCHER, Phone
 from openmobile_core.sim.walk import random_walk
 from openmobile_core.ui.hierarchy import parse_hierarchy
-from tests.sim_driver import SimDriver
+from tests.sim_driver import app_fixtures
 
 SETTINGS = "com.android.settings"
 
 
-@pytest.fixture
-def phone() -> Phone:
-    p = Phone(seed=0)
-    p.launch(SETTINGS)
-    return p
-
-
-@pytest.fixture
-def d(phone: Phone) -> SimDriver:
-    return SimDriver(phone, SETTINGS)
+phone, d = app_fixtures(SETTINGS)
 
 
 def test_sim_device_implements_the_protocol():

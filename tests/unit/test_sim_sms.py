@@ -5,13 +5,11 @@ from __future__ import annotations
 
 import random
 
-import pytest
-
 from openmobile_core.sim.apps.sms.state import SmsContact, SmsMessage
 from openmobile_core.sim.checks import Check
 from openmobile_core.sim.phone import START_TIME, Phone
 from openmobile_core.sim.walk import random_walk
-from tests.sim_driver import SimDriver
+from tests.sim_driver import SimDriver, app_fixtures
 
 PKG = "com.simplemobiletools.smsmessenger"
 
@@ -28,16 +26,7 @@ def _titles(d: SimDriver) -> list[str]:
     return [t for t in d.texts("title") if t != "Messages"]
 
 
-@pytest.fixture
-def phone() -> Phone:
-    p = Phone(seed=0)
-    p.launch(PKG)
-    return p
-
-
-@pytest.fixture
-def d(phone: Phone) -> SimDriver:
-    return SimDriver(phone, PKG)
+phone, d = app_fixtures(PKG)
 
 
 def test_seeded_threads_are_realistic_and_depend_on_the_seed():

@@ -153,7 +153,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        state_key=lambda c: "" if _search_hits(c) else "none",
         bar_title="Search",
         label="Search events",
         hint="Search events by title",

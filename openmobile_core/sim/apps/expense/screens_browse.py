@@ -203,7 +203,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        state_key=lambda c: "" if not c.form("query").strip() else ("hits" if _found(c) else "none"),
         bar_title="Search expenses",
         label="Search",
         hint="Search by name",

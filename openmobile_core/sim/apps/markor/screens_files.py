@@ -110,7 +110,6 @@ def search(app: App) -> None:
     search_screen(
         app,
         "search",
-        state_key=lambda c: "" if not c.form("query").strip() else ("hits" if _found(c) else "none"),
         bar_title="Search files",
         label="Search",
         hint="Search by file name",

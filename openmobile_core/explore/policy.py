@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Literal
 
 from openmobile_core.config import ExploreConfig
 from openmobile_core.explore.ledger import ExplorationLedger, pseudo_key
@@ -46,21 +46,6 @@ class Move:
         return self.element.signature() if self.element is not None else None
 
 
-class Policy(Protocol):
-    name: str
-
-    def choose(
-        self,
-        obs: Observation,
-        ledger: ExplorationLedger,
-        rng: random.Random,
-        scrolls: tuple[ScrollKind, ...] | None = None,
-    ) -> Move:
-        """The next move on ``obs``. ``scrolls``: the scroll moves the screen offers (the session
-        knows where its lists are); ``None`` means what the hierarchy alone tells."""
-        ...
-
-
 def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) -> Move:
     if element.is_editable:
         return Move("type", element)
@@ -78,9 +63,9 @@ class Choices:
     scrolls: tuple[ScrollKind, ...]
 
 
-class _ConfiguredPolicy:
-    """What both policies share: their config, and ``choose`` narrowing the screen to the
-    candidates (interactable, not blacklisted) and the scroll moves offered before ``pick``."""
+class Policy:
+    """An exploration policy: ``choose`` narrows the screen to the candidates (interactable, not
+    blacklisted) and the scroll moves offered, then the policy's ``pick`` decides."""
 
     name = ""
 
@@ -94,7 +79,8 @@ class _ConfiguredPolicy:
         rng: random.Random,
         scrolls: tuple[ScrollKind, ...] | None = None,
     ) -> Move:
-        """See ``Policy.choose``."""
+        """The next move on ``obs``. ``scrolls``: the scroll moves the screen offers (the session
+        knows where its lists are); ``None`` means what the hierarchy alone tells."""
         candidates = [e for e in obs.interactable if e.signature() not in ledger.blacklist]
         offered = offered_by_hierarchy(obs.elements) if scrolls is None else scrolls
         return self.pick(obs, ledger, rng, Choices(candidates, offered))
@@ -104,7 +90,7 @@ class _ConfiguredPolicy:
         raise NotImplementedError
 
 
-class RandomWalk(_ConfiguredPolicy):
+class RandomWalk(Policy):
     """The paper's walk over the interactable, non-blacklisted elements (weight ``element_weight``,
     uniform among them), plus our moves: each offered scroll direction with ``scroll_weight`` and
     back with ``back_weight``."""
@@ -123,7 +109,7 @@ class RandomWalk(_ConfiguredPolicy):
         return Move(kind)  # type: ignore[arg-type]
 
 
-class Frontier(_ConfiguredPolicy):
+class Frontier(Policy):
     """Prefer what this app has never been tried on: untried elements first, then the least tried.
     Back and the offered scrolls on a screen count as pseudo-elements of that screen, so they get
     tried too (their tries are counted in the ledger, never blacklisted)."""

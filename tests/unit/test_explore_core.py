@@ -249,32 +249,27 @@ def test_disconnect_mid_session_writes_nothing_and_resume_completes(data_dir):
         )
         assert orphan == 0 and store.count("transitions") == 10 * len(done)
         healthy = SimDevice("sim-1", seed=0)
-        result = explore_app(
-            store,
-            healthy,
-            run_id="r1",
-            app=SETTINGS,
-            session_indices=range(6),
-            run_seed=1,
-            cfg=cfg,
-            text=TEXT,
-        )
+
+        def resume():  # all six sessions on a healthy device: the done ones are skipped
+            return explore_app(
+                store,
+                healthy,
+                run_id="r1",
+                app=SETTINGS,
+                session_indices=range(6),
+                run_seed=1,
+                cfg=cfg,
+                text=TEXT,
+            )
+
+        result = resume()
         assert result.sessions_skipped == len(done)
         # The sessions share one blacklist: an element found dead is never chosen again.
         hits = store.cursor().execute("SELECT count(*), max(hits) FROM blacklist").fetchone()
         assert hits[0] > 0 and hits[1] == 1
         assert repo.done_sessions("r1", SETTINGS) == set(range(6))
         before = store.table_counts()
-        explore_app(
-            store,
-            healthy,
-            run_id="r1",
-            app=SETTINGS,
-            session_indices=range(6),
-            run_seed=1,
-            cfg=cfg,
-            text=TEXT,
-        )
+        resume()
         assert store.table_counts() == before
 
 

@@ -4,11 +4,9 @@ only when worth it."""
 
 from __future__ import annotations
 
-import io
 import json
 
 import pytest
-from PIL import Image, ImageDraw
 
 from openmobile_core.config import MemoryConfig, ModelsConfig
 from openmobile_core.errors import ModelError
@@ -26,6 +24,7 @@ from openmobile_core.store.memory import MemoryRepo
 from openmobile_core.ui.element import Bounds
 from tests.fakes.llm import FAST_RETRY, elements_reply, fake_models
 from tests.fakes.openai_server import FakeOpenAIServer, RecordedRequest, Reply
+from tests.fakes.screens import pattern_png
 
 pytestmark = pytest.mark.network
 
@@ -33,19 +32,6 @@ APP = "com.example.contacts"
 LABEL = "Contacts"
 RUN = "r1"
 ROW = Bounds(0, 120, 216, 200)  # the list row the explorer tapped
-
-
-def _png(pattern: int) -> bytes:
-    image = Image.new("RGB", (216, 480), (255, 255, 255))
-    draw = ImageDraw.Draw(image)
-    for i in range(6):
-        if pattern >> i & 1:
-            draw.rectangle((0, 40 + i * 70, 216, 90 + i * 70), fill=(0, 0, 0))
-        else:
-            draw.rectangle((20 * i, 40 + i * 70, 100 + 20 * i, 90 + i * 70), fill=(30, 30, 200))
-    buf = io.BytesIO()
-    image.save(buf, format="PNG")
-    return buf.getvalue()
 
 
 def _node(bounds: str, **attrs: str) -> str:
@@ -104,7 +90,7 @@ def _write(store: Store) -> dict[str, str]:
                     "session_id": sid,
                     "app": APP,
                     "step": step,
-                    "screenshot_sha": store.blobs.put(_png(pattern)),
+                    "screenshot_sha": store.blobs.put(pattern_png(pattern)),
                     "hierarchy": xml,
                     "package": APP,
                 }
@@ -138,7 +124,7 @@ def _write(store: Store) -> dict[str, str]:
 def _screens(store: Store) -> dict[str, str]:
     """screen name → screen id, by the representative's screenshot."""
     by_sha = {s.screenshot_sha: s.id for s in MemoryRepo(store).screens(RUN, APP)}
-    return {name: by_sha[store.blobs.put(_png(pattern))] for name, (pattern, _xml) in SCREENS.items()}
+    return {name: by_sha[store.blobs.put(pattern_png(pattern))] for name, (pattern, _xml) in SCREENS.items()}
 
 
 def _model_client(server: FakeOpenAIServer, store: Store, **overrides: object) -> ModelClient:
@@ -151,7 +137,7 @@ def _offline_client(store: Store) -> ModelClient:
 
 
 def _is_list(request: RecordedRequest) -> bool:
-    return request.images() == [png_data_url(_png(SCREENS["list"][0]))]
+    return request.images() == [png_data_url(pattern_png(SCREENS["list"][0]))]
 
 
 def test_the_entry_transition_is_the_shown_screenshots_and_changed_something(data_dir):
@@ -200,14 +186,14 @@ def test_requests_show_the_screenshot_its_entry_and_the_prompt(data_dir):
         assert USER_NO_BEFORE.format(app_name=LABEL, action_type="launch") in list_request.text()
         # The contact page: the list with the tapped row boxed in red, then the page itself.
         detail = by_images[2]
-        list_png, detail_png = _png(SCREENS["list"][0]), _png(SCREENS["detail"][0])
+        list_png, detail_png = pattern_png(SCREENS["list"][0]), pattern_png(SCREENS["detail"][0])
         assert detail.images() == [
             png_data_url(prepare_png(list_png, 1280, ROW)),
             png_data_url(detail_png),
         ]
         assert USER.format(app_name=LABEL, action_type="click") in detail.text()
         # The edit form, entered only by a no-op: shown alone.
-        assert by_images[1].images() == [png_data_url(_png(SCREENS["edit"][0]))]
+        assert by_images[1].images() == [png_data_url(pattern_png(SCREENS["edit"][0]))]
         assert "There is no Screen Before" in by_images[1].text()
         funcs = repo.functionalities(RUN, APP)
         assert {f.screen_id for f in funcs} == set(ids.values())

@@ -3,13 +3,11 @@ annotation status kept, embeddings and index only when missing or changed, retri
 
 from __future__ import annotations
 
-import io
 import xml.etree.ElementTree as ET
 import zlib
 
 import numpy as np
 import pytest
-from PIL import Image, ImageDraw
 
 from openmobile_core.config import MemoryConfig
 from openmobile_core.memory.build import (
@@ -26,24 +24,10 @@ from openmobile_core.store import Store
 from openmobile_core.store.ids import stable_id
 from openmobile_core.store.memory import FunctionalityWrite, MemoryRepo
 from openmobile_core.store.runs import RunRepo
+from tests.fakes.screens import pattern_png
 
 APP = "com.example.app"
 RUN = "r1"
-
-
-def _png(pattern: int, *, dot: bool = False) -> bytes:
-    image = Image.new("RGB", (216, 480), (255, 255, 255))
-    draw = ImageDraw.Draw(image)
-    for i in range(6):
-        if pattern >> i & 1:
-            draw.rectangle((0, 40 + i * 70, 216, 90 + i * 70), fill=(0, 0, 0))
-        else:
-            draw.rectangle((20 * i, 40 + i * 70, 100 + 20 * i, 90 + i * 70), fill=(30, 30, 200))
-    if dot:
-        draw.point((200, 470), fill=(254, 254, 254))  # a pixel of noise: same pHash
-    buf = io.BytesIO()
-    image.save(buf, format="PNG")
-    return buf.getvalue()
 
 
 # session → [(pattern, package, ground truth)]; pattern 5 with a dot is a near-copy of 5
@@ -61,7 +45,7 @@ def _write(store: Store, sessions=SESSIONS) -> dict[str, str]:
         for step, (pattern, package, gt) in enumerate(screens):
             oid = stable_id("obs", sid, step)
             oids[f"{index}.{step}"] = oid
-            sha = store.blobs.put(_png(5, dot=True) if pattern == -1 else _png(pattern))
+            sha = store.blobs.put(pattern_png(5, dot=True) if pattern == -1 else pattern_png(pattern))
             obs.append(
                 {
                     "id": oid,

@@ -33,6 +33,21 @@ TEXT = RoleTextSource(lambda req: HintTextInput().run(req).text)
 CONTACTS = "com.google.android.contacts"
 
 
+def _explore(store: Store, device, app: str, sessions, run_seed: int, cfg: ExploreConfig | None = None, **kw):
+    """``explore_app`` for run ``r1`` with the hint-based text source (default config unless ``cfg``)."""
+    return explore_app(
+        store,
+        device,
+        run_id="r1",
+        app=app,
+        session_indices=sessions,
+        run_seed=run_seed,
+        cfg=cfg or ExploreConfig(),
+        text=TEXT,
+        **kw,
+    )
+
+
 def _launch_screen(app: str):
     dev = SimDevice("sim-0", seed=0)
     dev.launch_app(app)
@@ -100,16 +115,7 @@ def test_blacklist_holds_the_elements_that_led_nowhere_or_out_of_the_app(data_di
     with Store(data_dir) as store:
         dev = SimDevice("sim-0", seed=0)
         for app in (SETTINGS, CONTACTS, "com.google.android.deskclock"):
-            explore_app(
-                store,
-                dev,
-                run_id="r1",
-                app=app,
-                session_indices=range(3),
-                run_seed=2,
-                cfg=ExploreConfig(),
-                text=TEXT,
-            )
+            _explore(store, dev, app, range(3), 2)
         cur = store.cursor()
         blacklist = cur.execute("SELECT app, signature, label, hits FROM blacklist").fetchall()
         steps = cur.execute(
@@ -137,16 +143,7 @@ def test_default_walk_wastes_under_a_tenth_of_its_steps(data_dir):
     with Store(data_dir) as store:
         dev = SimDevice("sim-0", seed=0)
         for app in user_packages():
-            explore_app(
-                store,
-                dev,
-                run_id="r1",
-                app=app,
-                session_indices=range(2),
-                run_seed=0,
-                cfg=ExploreConfig(),
-                text=TEXT,
-            )
+            _explore(store, dev, app, range(2), 0)
         repo = ExplorationRepo(store)
         per_app = repo.noop_steps("r1")
         unchanged = store.cursor().execute("SELECT count(*) FROM transitions WHERE NOT changed").fetchone()[0]
@@ -227,16 +224,7 @@ def test_disconnect_mid_session_writes_nothing_and_resume_completes(data_dir):
         cfg = ExploreConfig(steps=10)
         with pytest.raises(DeviceDisconnectedError):
             for _ in range(20):  # some session eventually loses the device
-                explore_app(
-                    store,
-                    flaky,
-                    run_id="r1",
-                    app=SETTINGS,
-                    session_indices=range(6),
-                    run_seed=1,
-                    cfg=cfg,
-                    text=TEXT,
-                )
+                _explore(store, flaky, SETTINGS, range(6), 1, cfg=cfg)
         repo = ExplorationRepo(store)
         done = repo.done_sessions("r1", SETTINGS)
         # No half-written session: every transition belongs to a complete session row.
@@ -249,27 +237,14 @@ def test_disconnect_mid_session_writes_nothing_and_resume_completes(data_dir):
         )
         assert orphan == 0 and store.count("transitions") == 10 * len(done)
         healthy = SimDevice("sim-1", seed=0)
-
-        def resume():  # all six sessions on a healthy device: the done ones are skipped
-            return explore_app(
-                store,
-                healthy,
-                run_id="r1",
-                app=SETTINGS,
-                session_indices=range(6),
-                run_seed=1,
-                cfg=cfg,
-                text=TEXT,
-            )
-
-        result = resume()
+        result = _explore(store, healthy, SETTINGS, range(6), 1, cfg=cfg)
         assert result.sessions_skipped == len(done)
         # The sessions share one blacklist: an element found dead is never chosen again.
         hits = store.cursor().execute("SELECT count(*), max(hits) FROM blacklist").fetchone()
         assert hits[0] > 0 and hits[1] == 1
         assert repo.done_sessions("r1", SETTINGS) == set(range(6))
         before = store.table_counts()
-        resume()
+        _explore(store, healthy, SETTINGS, range(6), 1, cfg=cfg)
         assert store.table_counts() == before
 
 
@@ -308,17 +283,7 @@ def test_killed_and_resumed_shard_equals_an_uninterrupted_one(tmp_path, policy):
     app, sessions = SETTINGS, range(4)
 
     def shard(store: Store, device: SimDevice, on_session=None) -> None:
-        explore_app(
-            store,
-            device,
-            run_id="r1",
-            app=app,
-            session_indices=sessions,
-            run_seed=4,
-            cfg=cfg,
-            text=TEXT,
-            on_session=on_session,
-        )
+        _explore(store, device, app, sessions, 4, cfg=cfg, on_session=on_session)
 
     with Store(tmp_path / "whole") as whole:
         shard(whole, SimDevice("sim-0", seed=0))

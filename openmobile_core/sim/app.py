@@ -90,7 +90,7 @@ def _template(path: Path, id: str, spec: Any) -> Template:
     missing = [k for k in _REQUIRED if k not in spec]
     if unknown or missing:
         raise ValueError(f"{where}: unknown keys {unknown}, missing keys {missing}")
-    if spec["kind"] not in _KINDS:
+    if not isinstance(spec["kind"], str) or spec["kind"] not in _KINDS:
         raise ValueError(f"{where}: kind {spec['kind']!r} is not one of {sorted(_KINDS)}")
     if not isinstance(spec["title"], str) or not isinstance(spec.get("activity", ""), str):
         raise ValueError(f"{where}: title and activity must be strings")

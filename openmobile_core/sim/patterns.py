@@ -30,6 +30,13 @@ def switch(c: Ctx, title: str, attr: str, func: str, *, subtitle: str = "") -> V
     )
 
 
+def gone_page(c: Ctx, title: str, message: str) -> None:
+    """The page of a record that no longer exists (deleted while the page was on the stack): its
+    app bar ``title`` with a way back, and ``message`` as the empty state."""
+    c.ui.app_bar(title, back=c.back())
+    c.ui.empty(message)
+
+
 def mark_message(card: View, func: str) -> None:
     """Tag a dialog's message text as data: it names what the dialog acts on."""
     for view in card.children:

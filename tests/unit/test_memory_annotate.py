@@ -24,6 +24,7 @@ from openmobile_core.store.memory import MemoryRepo
 from openmobile_core.ui.element import Bounds
 from tests.fakes.llm import FAST_RETRY, elements_reply, fake_models
 from tests.fakes.openai_server import FakeOpenAIServer, RecordedRequest, Reply
+from tests.fakes.rows import observation_row, transition_row
 from tests.fakes.screens import pattern_png
 
 pytestmark = pytest.mark.network
@@ -83,34 +84,12 @@ def _write(store: Store) -> dict[str, str]:
             pattern, xml = SCREENS[name]
             oid = stable_id("obs", sid, step)
             first.setdefault(name, oid)
-            obs.append(
-                {
-                    "id": oid,
-                    "run_id": RUN,
-                    "session_id": sid,
-                    "app": APP,
-                    "step": step,
-                    "screenshot_sha": store.blobs.put(pattern_png(pattern)),
-                    "hierarchy": xml,
-                    "package": APP,
-                }
-            )
+            sha = store.blobs.put(pattern_png(pattern))
+            obs.append(observation_row(RUN, sid, APP, step, sha, hierarchy=xml, package=APP))
             if action is not None:
-                trs.append(
-                    {
-                        "id": stable_id("tr", sid, step),
-                        "run_id": RUN,
-                        "session_id": sid,
-                        "app": APP,
-                        "step": step - 1,
-                        "from_observation_id": stable_id("obs", sid, step - 1),
-                        "to_observation_id": oid,
-                        "action": json.dumps({"type": action}),
-                        "action_type": action,
-                        "target_bounds": ROW.to_string() if action == "click" else None,
-                        "changed": changed,
-                    }
-                )
+                bounds = ROW.to_string() if action == "click" else None
+                extra = dict(action=json.dumps({"type": action}), target_bounds=bounds, changed=changed)
+                trs.append(transition_row(RUN, sid, APP, step, action, **extra))
         with store.transaction() as cur:
             store.upsert("observations", obs, cur=cur)
             store.upsert("transitions", trs, cur=cur)

@@ -24,6 +24,7 @@ from openmobile_core.store import Store
 from openmobile_core.store.ids import stable_id
 from openmobile_core.store.memory import FunctionalityWrite, MemoryRepo
 from openmobile_core.store.runs import RunRepo
+from tests.fakes.rows import observation_row, transition_row
 from tests.fakes.screens import pattern_png
 
 APP = "com.example.app"
@@ -46,32 +47,9 @@ def _write(store: Store, sessions=SESSIONS) -> dict[str, str]:
             oid = stable_id("obs", sid, step)
             oids[f"{index}.{step}"] = oid
             sha = store.blobs.put(pattern_png(5, dot=True) if pattern == -1 else pattern_png(pattern))
-            obs.append(
-                {
-                    "id": oid,
-                    "run_id": RUN,
-                    "session_id": sid,
-                    "app": APP,
-                    "step": step,
-                    "screenshot_sha": sha,
-                    "package": package,
-                    "gt_state_id": gt,
-                }
-            )
+            obs.append(observation_row(RUN, sid, APP, step, sha, package=package, gt_state_id=gt))
             if step:
-                trs.append(
-                    {
-                        "id": stable_id("tr", sid, step),
-                        "run_id": RUN,
-                        "session_id": sid,
-                        "app": APP,
-                        "step": step - 1,
-                        "from_observation_id": oids[f"{index}.{step - 1}"],
-                        "to_observation_id": oid,
-                        "action": {"type": "click"},
-                        "action_type": "click",
-                    }
-                )
+                trs.append(transition_row(RUN, sid, APP, step, "click", action={"type": "click"}))
         store.upsert("observations", obs)
         store.upsert("transitions", trs)
         store.upsert("sessions", [{"id": sid, "run_id": RUN, "app": APP, "session_index": index}])

@@ -11,7 +11,7 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.calendar.state import CalendarState, Event
 from openmobile_core.sim.apps.calendar.widgets import edit_args, nav, new_args
-from openmobile_core.sim.patterns import does, menu_screen, opens, search_screen, switch
+from openmobile_core.sim.patterns import does, gone_page, menu_screen, opens, search_screen, switch
 from openmobile_core.sim.views import View
 
 
@@ -124,9 +124,7 @@ def event(app: App) -> None:
         s: CalendarState = c.state
         ev = D.find(s, c.arg("id"))
         if ev is None:
-            c.ui.app_bar("Event", back=c.back())
-            c.ui.empty("This event no longer exists")
-            return
+            return gone_page(c, "Event", "This event no longer exists")
         c.ui.app_bar(
             "Event",
             back=c.back(),

@@ -15,6 +15,7 @@ from openmobile_core.sim.patterns import (
     column_spans,
     confirm_dialog,
     flip,
+    gone_page,
     text_dialog,
     time_wheels,
 )
@@ -27,9 +28,7 @@ def alarm(app: App) -> None:
         s: ClockState = c.state
         a = D.find_alarm(s, c.arg("aid"))
         if a is None:
-            c.ui.app_bar("Alarm", back=c.back())
-            c.ui.empty("This alarm was deleted")
-            return
+            return gone_page(c, "Alarm", "This alarm was deleted")
         c.ui.app_bar(
             "Alarm",
             back=c.back(),

@@ -10,7 +10,7 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
 from openmobile_core.sim.apps.contacts.widgets import contact_row
-from openmobile_core.sim.patterns import confirm_dialog, mark_message, menu_screen, opens
+from openmobile_core.sim.patterns import confirm_dialog, gone_page, mark_message, menu_screen, opens
 from openmobile_core.sim.views import View
 
 
@@ -113,9 +113,7 @@ def detail(app: App) -> None:
         s: ContactsState = c.state
         x = D.find(s, c.arg("cid"))
         if x is None:
-            c.ui.app_bar("Contact", back=c.back())
-            c.ui.empty("This contact was deleted")
-            return
+            return gone_page(c, "Contact", "This contact was deleted")
 
         def star() -> None:
             x.starred = not x.starred

@@ -10,7 +10,7 @@ from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
 from openmobile_core.sim.apps.contacts.widgets import contact_row
-from openmobile_core.sim.patterns import choice_dialog, switch, text_dialog
+from openmobile_core.sim.patterns import choice_dialog, gone_page, switch, text_dialog
 
 
 def edit(app: App) -> None:
@@ -20,9 +20,7 @@ def edit(app: App) -> None:
         x = D.find(s, c.arg("cid"))
         editing = c.arg("cid") is not None
         if editing and x is None:
-            c.ui.app_bar("Edit contact", back=c.back())
-            c.ui.empty("This contact was deleted")
-            return
+            return gone_page(c, "Edit contact", "This contact was deleted")
         ptype = c.arg("ptype", x.phone_type if x else "Mobile")
 
         def save() -> None:

@@ -24,7 +24,7 @@ from openmobile_core.sim.apps.expense.state import (
     week_start,
 )
 from openmobile_core.sim.apps.expense.widgets import bar, chip_rows, expense_row, text_label
-from openmobile_core.sim.patterns import menu_screen, opens, search_screen
+from openmobile_core.sim.patterns import gone_page, menu_screen, opens, search_screen
 from openmobile_core.sim.views import View
 
 
@@ -140,9 +140,7 @@ def detail(app: App) -> None:
         s: ExpenseState = c.state
         e = find_expense(s, c.arg("expense"))
         if e is None:
-            c.ui.app_bar("Expense details", back=c.back())
-            c.ui.empty("This expense was deleted")
-            return
+            return gone_page(c, "Expense details", "This expense was deleted")
         c.ui.app_bar(
             "Expense details",
             back=c.back(),

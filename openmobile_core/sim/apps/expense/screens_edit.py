@@ -18,7 +18,7 @@ from openmobile_core.sim.apps.expense.state import (
     nice_date,
     parse_cents,
 )
-from openmobile_core.sim.patterns import choice_dialog, confirm_dialog
+from openmobile_core.sim.patterns import choice_dialog, confirm_dialog, gone_page
 
 
 def form(app: App) -> None:
@@ -31,9 +31,7 @@ def form(app: App) -> None:
         editing = c.arg("expense") is not None
         title = "Edit expense" if editing else "Add expense"
         if editing and e is None:
-            c.ui.app_bar(title, back=c.back())
-            c.ui.empty("This expense was deleted")
-            return
+            return gone_page(c, title, "This expense was deleted")
         cat = c.arg("category") or (e.category if e else "Food")
         day = date.fromisoformat(c.arg("day")) if c.arg("day") else (e.day if e else c.now().date())
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.markor.state import MarkorState, find_file, render_markdown
+from openmobile_core.sim.patterns import gone_page
 from openmobile_core.sim.views import View
 
 
@@ -16,9 +17,7 @@ def editor(app: App) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
         if f is None:
-            c.ui.app_bar("Edit file", back=c.back())
-            c.ui.empty("This file was deleted")
-            return
+            return gone_page(c, "Edit file", "This file was deleted")
 
         def save() -> None:
             text = c.form("content", f.content)
@@ -76,9 +75,7 @@ def viewer(app: App) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
         if f is None:
-            c.ui.app_bar("View file", back=c.back())
-            c.ui.empty("This file was deleted")
-            return
+            return gone_page(c, "View file", "This file was deleted")
         c.ui.app_bar(
             f.name,
             back=c.back(),

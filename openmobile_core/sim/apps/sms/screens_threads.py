@@ -28,6 +28,7 @@ from openmobile_core.sim.apps.sms.widgets import (
     thread_key,
     thread_row,
 )
+from openmobile_core.sim.patterns import gone_page
 
 
 def main(app: App) -> None:
@@ -64,9 +65,7 @@ def thread(app: App) -> None:
         s: SmsState = c.state
         t = find_thread(s, c.arg("tid"))
         if t is None:
-            c.ui.app_bar("Conversation", back=c.back())
-            c.ui.empty("This conversation was deleted")
-            return
+            return gone_page(c, "Conversation", "This conversation was deleted")
         c.ui.app_bar(
             t.name,
             back=c.back(),

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Literal
 
 from openmobile_core.config import ExploreConfig
 from openmobile_core.explore.ledger import ExplorationLedger, pseudo_key
@@ -22,7 +22,16 @@ from openmobile_core.ui.element import UIElement
 
 MoveKind = Literal["click", "long_press", "type", "scroll_up", "scroll_down", "back"]
 
-__all__ = ["ExplorationLedger", "Frontier", "Move", "MoveKind", "Policy", "RandomWalk", "make_policy"]
+__all__ = [
+    "Choices",
+    "ExplorationLedger",
+    "Frontier",
+    "Move",
+    "MoveKind",
+    "Policy",
+    "RandomWalk",
+    "make_policy",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,8 +46,31 @@ class Move:
         return self.element.signature() if self.element is not None else None
 
 
-class Policy(Protocol):
-    name: str
+def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) -> Move:
+    if element.is_editable:
+        return Move("type", element)
+    if element.long_clickable and (not element.clickable or rng.random() < cfg.long_press_ratio):
+        return Move("long_press", element)
+    return Move("click", element)
+
+
+@dataclass(frozen=True, slots=True)
+class Choices:
+    """What a policy picks among on one screen: the candidate elements (interactable, not
+    blacklisted) and the scroll moves offered (back is always there)."""
+
+    elements: list[UIElement]
+    scrolls: tuple[ScrollKind, ...]
+
+
+class Policy:
+    """An exploration policy: ``choose`` narrows the screen to the candidates (interactable, not
+    blacklisted) and the scroll moves offered, then the policy's ``pick`` decides."""
+
+    name = ""
+
+    def __init__(self, cfg: ExploreConfig) -> None:
+        self.cfg = cfg
 
     def choose(
         self,
@@ -49,75 +81,46 @@ class Policy(Protocol):
     ) -> Move:
         """The next move on ``obs``. ``scrolls``: the scroll moves the screen offers (the session
         knows where its lists are); ``None`` means what the hierarchy alone tells."""
-        ...
+        candidates = [e for e in obs.interactable if e.signature() not in ledger.blacklist]
+        offered = offered_by_hierarchy(obs.elements) if scrolls is None else scrolls
+        return self.pick(obs, ledger, rng, Choices(candidates, offered))
+
+    def pick(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random, on: Choices) -> Move:
+        """The next move among the candidates, the scrolls offered and back (``on``)."""
+        raise NotImplementedError
 
 
-def _element_move(element: UIElement, cfg: ExploreConfig, rng: random.Random) -> Move:
-    if element.is_editable:
-        return Move("type", element)
-    if element.long_clickable and (not element.clickable or rng.random() < cfg.long_press_ratio):
-        return Move("long_press", element)
-    return Move("click", element)
-
-
-def _candidates(obs: Observation, ledger: ExplorationLedger) -> list[UIElement]:
-    return [e for e in obs.interactable if e.signature() not in ledger.blacklist]
-
-
-def _scrolls(obs: Observation, scrolls: tuple[ScrollKind, ...] | None) -> tuple[ScrollKind, ...]:
-    return offered_by_hierarchy(obs.elements) if scrolls is None else scrolls
-
-
-class RandomWalk:
+class RandomWalk(Policy):
     """The paper's walk over the interactable, non-blacklisted elements (weight ``element_weight``,
     uniform among them), plus our moves: each offered scroll direction with ``scroll_weight`` and
     back with ``back_weight``."""
 
     name = "random"
 
-    def __init__(self, cfg: ExploreConfig) -> None:
-        self.cfg = cfg
-
-    def choose(
-        self,
-        obs: Observation,
-        ledger: ExplorationLedger,
-        rng: random.Random,
-        scrolls: tuple[ScrollKind, ...] | None = None,
-    ) -> Move:
-        elements = _candidates(obs, ledger)
-        kinds: list[str] = [*_scrolls(obs, scrolls), "back"]
+    def pick(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random, on: Choices) -> Move:
+        kinds: list[str] = [*on.scrolls, "back"]
         weights = [self.cfg.scroll_weight] * (len(kinds) - 1) + [self.cfg.back_weight]
-        if elements:
+        if on.elements:
             kinds.insert(0, "element")
             weights.insert(0, self.cfg.element_weight)
         kind = rng.choices(kinds, weights=weights)[0]
         if kind == "element":
-            return _element_move(rng.choice(elements), self.cfg, rng)
+            return _element_move(rng.choice(on.elements), self.cfg, rng)
         return Move(kind)  # type: ignore[arg-type]
 
 
-class Frontier:
+class Frontier(Policy):
     """Prefer what this app has never been tried on: untried elements first, then the least tried.
     Back and the offered scrolls on a screen count as pseudo-elements of that screen, so they get
     tried too (their tries are counted in the ledger, never blacklisted)."""
 
     name = "frontier"
 
-    def __init__(self, cfg: ExploreConfig) -> None:
-        self.cfg = cfg
-
-    def choose(
-        self,
-        obs: Observation,
-        ledger: ExplorationLedger,
-        rng: random.Random,
-        scrolls: tuple[ScrollKind, ...] | None = None,
-    ) -> Move:
+    def pick(self, obs: Observation, ledger: ExplorationLedger, rng: random.Random, on: Choices) -> Move:
         options: list[tuple[str, Move | None, UIElement | None]] = [
-            (e.signature(), None, e) for e in _candidates(obs, ledger)
+            (e.signature(), None, e) for e in on.elements
         ]
-        pseudo: list[MoveKind] = ["back", *sorted(_scrolls(obs, scrolls))]
+        pseudo: list[MoveKind] = ["back", *sorted(on.scrolls)]
         for kind in pseudo:
             options.append((self.pseudo_key(Move(kind), obs), Move(kind), None))
 

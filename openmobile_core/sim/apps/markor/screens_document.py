@@ -5,31 +5,19 @@ from __future__ import annotations
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.app import App, Ctx
 from openmobile_core.sim.apps.markor.state import MarkorState, find_file, render_markdown
+from openmobile_core.sim.patterns import gone_page
 from openmobile_core.sim.views import View
 
 
 def editor(app: App) -> None:
     """The editor: one multiline field, with line numbers when they are on."""
 
-    @app.screen(
-        "editor",
-        title="Edit file",
-        kind="form",
-        activity=".activity.DocumentActivity",
-        funcs=[
-            ("content", "File content", "Type or change the text of the file", "data"),
-            ("save", "Save", "Save the changes to the file"),
-            ("view", "View mode", "Show the file rendered as formatted, read-only text"),
-        ],
-        state_key=lambda c: "lines" if c.state.line_numbers else "",
-    )
+    @app.screen("editor", state_key=lambda c: "lines" if c.state.line_numbers else "")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
         if f is None:
-            c.ui.app_bar("Edit file", back=c.back())
-            c.ui.empty("This file was deleted")
-            return
+            return gone_page(c, "Edit file", "This file was deleted")
 
         def save() -> None:
             text = c.form("content", f.content)
@@ -82,24 +70,12 @@ def editor(app: App) -> None:
 def viewer(app: App) -> None:
     """The file rendered as formatted markdown."""
 
-    @app.screen(
-        "viewer",
-        title="View file",
-        kind="detail",
-        activity=".activity.DocumentActivity",
-        funcs=[
-            ("content", "Rendered content", "The file shown as formatted markdown", "data"),
-            ("edit", "Edit", "Switch to the editor to change the file"),
-            ("more", "More options", "Rename, delete, move or share this file"),
-        ],
-    )
+    @app.screen("viewer")
     def build(c: Ctx) -> None:
         s: MarkorState = c.state
         f = find_file(s, c.arg("file"))
         if f is None:
-            c.ui.app_bar("View file", back=c.back())
-            c.ui.empty("This file was deleted")
-            return
+            return gone_page(c, "View file", "This file was deleted")
         c.ui.app_bar(
             f.name,
             back=c.back(),

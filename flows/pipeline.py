@@ -1,4 +1,5 @@
-"""The stages that exist so far, chained: explore, then build the memory of what was explored.
+"""The stages that exist so far, chained: explore, build the memory of what was explored, synthesize
+tasks from that memory.
 
 What ``openmobile run`` runs. A stage with failed shards stops the chain: the next stage would
 build on missing data (``openmobile rerun --failed`` completes them, then run again).
@@ -12,8 +13,9 @@ from prefect import flow
 
 from flows.explore import explore_flow
 from flows.memory import memory_flow
+from flows.synthesize import synthesize_flow
 
-STAGES = ("explore", "memory")
+STAGES = ("explore", "memory", "synthesize")
 
 
 @flow(name="pipeline", log_prints=True)
@@ -33,4 +35,7 @@ def pipeline_flow(
     if summaries["explore"]["failed"]:
         return summaries
     summaries["memory"] = memory_flow(run=run, seed=seed, config=config)
+    if summaries["memory"]["failed"]:
+        return summaries
+    summaries["synthesize"] = synthesize_flow(run=run, seed=seed, config=config)
     return summaries

@@ -12,6 +12,7 @@ from flows.entry import run_settings
 from flows.explore import explore_flow
 from flows.memory import memory_flow
 from flows.pipeline import STAGES
+from flows.synthesize import synthesize_flow
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.store.runs import RunRepo, Shard
@@ -35,7 +36,35 @@ def _rerun_memory(run: str, shards: list[Shard], seed: int | None, config: dict[
     return memory_flow(run=run, apps=[s.app for s in shards], seed=seed, config=config)
 
 
-RERUNNERS: dict[str, Rerunner] = {"explore": _rerun_explore, "memory": _rerun_memory}
+def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any]) -> dict:
+    """Each failed shard again with the strategy and source budget it recorded (one flow per strategy)."""
+    by_strategy: dict[str, list[Shard]] = {}
+    for s in shards:
+        by_strategy.setdefault(str(s.params.get("strategy", "memory")), []).append(s)
+    summaries = [
+        synthesize_flow(
+            run=run,
+            apps=[s.app for s in group],
+            seed=seed,
+            config=config,
+            strategy=strategy,
+            budgets={s.app: int(s.params["budget"]) for s in group if "budget" in s.params},
+        )
+        for strategy, group in sorted(by_strategy.items())
+    ]
+    merged = summaries[0]
+    for other in summaries[1:]:
+        merged["done"].update(other["done"])
+        merged["failed"].update(other["failed"])
+        merged["skipped"] += other["skipped"]
+    return merged
+
+
+RERUNNERS: dict[str, Rerunner] = {
+    "explore": _rerun_explore,
+    "memory": _rerun_memory,
+    "synthesize": _rerun_synthesize,
+}
 
 
 @dataclass(frozen=True, slots=True)

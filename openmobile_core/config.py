@@ -168,12 +168,25 @@ class MemoryConfig(_Section):
 
 
 class SynthesisConfig(_Section):
+    """Task synthesis and its quality filter (paper §3.1 and appendix; docs/synthesis.md)."""
+
+    strategy: Literal["memory", "coupled", "reverse"] = Field(
+        default="memory",
+        description="memory (the paper's), coupled (one exploration session as context), reverse (OS-Genesis-style)",
+    )
+    min_predecessors: int = Field(default=1, ge=0, description="a candidate screen has at least this many")
+    max_screens_per_app: int = Field(default=40, ge=1, description="candidate sources per app")
+    max_screens_per_run: int | None = Field(default=None, ge=1, description="candidate sources per run")
     min_tasks_per_screen: int = Field(default=1, ge=1)
     max_tasks_per_screen: int = Field(default=3, ge=1)
     min_clarity: int = Field(default=4, ge=1, le=5)
     min_reasonableness: int = Field(default=4, ge=1, le=5)
     dedup_threshold: float = Field(default=0.8, gt=0, le=1)
     cap_per_app: int = Field(default=100, ge=1)
+    dedup_against_runs: tuple[str, ...] = Field(
+        default=(), description="earlier runs whose accepted tasks new tasks must not repeat"
+    )
+    dedup_against_threshold: float = Field(default=0.9, gt=0, le=1)
 
 
 class RolloutConfig(_Section):

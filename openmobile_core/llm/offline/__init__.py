@@ -11,6 +11,7 @@ from __future__ import annotations
 from openmobile_core.llm.offline.annotator import TreeAnnotator, annotate_tree
 from openmobile_core.llm.offline.base import OfflineBackend, OfflineRole
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
+from openmobile_core.llm.offline.reverse import ReverseTemplater
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
 from openmobile_core.llm.prompts.ping import PingInput, Pong
 
@@ -27,7 +28,14 @@ class OfflinePing:
 
 def default_offline_backend() -> OfflineBackend:
     return OfflineBackend(
-        [TreeAnnotator(), HintTextInput(), HeuristicTaskScorer(), HeuristicSuccessJudge(), OfflinePing()]
+        [
+            TreeAnnotator(),
+            HintTextInput(),
+            HeuristicTaskScorer(),
+            HeuristicSuccessJudge(),
+            ReverseTemplater(),
+            OfflinePing(),
+        ]
     )
 
 
@@ -38,6 +46,7 @@ __all__ = [
     "OfflineBackend",
     "OfflinePing",
     "OfflineRole",
+    "ReverseTemplater",
     "TreeAnnotator",
     "annotate_tree",
     "choose_text",

@@ -34,14 +34,23 @@ def quoted_values(text: str) -> list[str]:
 
 
 def score_task(inputs: ScoringInput) -> TaskScores:
-    """Scores from the instruction's wording: concrete values, clauses, vagueness, offline feasibility."""
+    """Scores from the instruction's wording (concrete values, clauses, length, vagueness, offline
+    feasibility) and, when the stage knows it, the goal: its state checks count as steps, and a goal
+    the phone can check makes the end state clear."""
     task = inputs.task.strip()
     words = task.split()
     specifics = len(quoted_values(task)) + len(_NUMBER.findall(task))
     clauses = 1 + len(_CLAUSE.findall(task))
-    complexity = _clamp(1 + (clauses >= 2) + (clauses >= 3) + (len(words) >= 12) + (specifics >= 2))
+    # Each state check of the goal is a change the executor must bring about: a step of the task.
+    steps = max(clauses, inputs.goal_checks)
+    complexity = _clamp(1 + (steps >= 2) + (steps >= 3) + (len(words) >= 12) + (specifics >= 2))
     reasons = []
     clarity = 5 if specifics >= 2 else 4 if specifics == 1 else 3
+    if inputs.goal_checkable is True and specifics < 2:
+        clarity += 1  # the end state is defined (the phone checks it) even where the wording is terse
+        reasons.append("checkable goal")
+    elif inputs.goal_checkable is False:
+        reasons.append("goal not machine-checkable")
     if _VAGUE.search(task):
         clarity -= 2
         reasons.append("vague wording")

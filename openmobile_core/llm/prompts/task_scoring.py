@@ -15,6 +15,11 @@ class ScoringInput:
     app_name: str
     task: str
     functionalities: tuple[str, ...] = ()  # descriptions the task was synthesized from (context)
+    # What the synthesis stage knows of the task's goal, for the offline judge's "checkable goal"
+    # rule (the model judges the wording, as in the paper; these are not sent to it): whether the
+    # phone can check the outcome (None: not known), and how many state checks the goal has.
+    goal_checkable: bool | None = None
+    goal_checks: int = 0
 
 
 @dataclass(frozen=True, slots=True)

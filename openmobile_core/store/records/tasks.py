@@ -18,7 +18,9 @@ from openmobile_core.store.records.producer import Producer
 # (a real device, or the goal role said so) and rollout falls back to the judge; invalid: checks
 # were given but failed validation (kept, marked, never accepted).
 GoalStatus = Literal["valid", "unverifiable", "invalid"]
-TaskStatus = Literal["accepted", "filtered"]
+# pending: generated, not yet through the quality filter (only between a shard's steps, or after a
+# shard that failed before filtering).
+TaskStatus = Literal["accepted", "filtered", "pending"]
 SynthesisStrategy = Literal["memory", "coupled", "reverse"]
 
 
@@ -111,3 +113,23 @@ class TaskRecord:
     status: TaskStatus = "filtered"
     reason: str = ""  # low_clarity, low_reasonableness, duplicate_of:<id>, over_cap, invalid_goal
     provenance: dict[str, Any] = field(default_factory=dict)  # context screen and functionality ids
+    source_id: str = ""  # what was sent to the generator: a screen (memory), session (coupled), transition (reverse)
+
+
+SourceStatus = Literal["done", "failed"]
+
+
+@dataclass(frozen=True, slots=True)
+class SynthesisSourceRecord:
+    """Progress of one generation source (a screen, a session or a transition) of a strategy: once
+    ``done`` by the configured generator it is never sent to a model again."""
+
+    run_id: str
+    app: str
+    strategy: SynthesisStrategy
+    source_id: str
+    status: SourceStatus
+    error: str | None = None
+    error_transient: bool | None = None
+    tasks: int = 0
+    producer: Producer | None = None

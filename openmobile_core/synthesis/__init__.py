@@ -1,0 +1,1 @@
+"""Task synthesis: candidate sources, context C(s), generation, goals, the quality filter, baselines."""

@@ -1,0 +1,94 @@
+"""The three-stage quality filter (paper appendix "Quality Filtering") as a pure decision over records.
+
+0. a task whose goal failed validation is kept but filtered: ``invalid_goal``;
+1. judge scores: clarity < ``min_clarity`` → ``low_clarity``, else reasonableness <
+   ``min_reasonableness`` → ``low_reasonableness``;
+2. the rest, best score first (total, then complexity, then id), greedily deduplicated by embedding
+   cosine ≥ ``dedup_threshold``: a task that close to one already kept is ``duplicate_of:<that id>``
+   (the closest one); optionally also against earlier runs' accepted tasks at
+   ``dedup_against_threshold``;
+3. the per-app cap: past ``cap_per_app`` kept tasks → ``over_cap``.
+
+A task without scores (its judge call failed) stays ``pending`` and takes no part in 2–3 until it is
+scored. One scope is one (run, app, strategy): strategies are filtered apart so that they compare.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from openmobile_core.config import SynthesisConfig
+from openmobile_core.store.records.tasks import TaskRecord
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    task_id: str
+    status: str  # accepted | filtered | pending
+    reason: str = ""
+
+
+def rank_key(task: TaskRecord) -> tuple[int, int, str]:
+    assert task.scores is not None
+    return (-task.scores.total, -task.scores.complexity, task.id)
+
+
+def decide(
+    tasks: Sequence[TaskRecord],
+    vectors: np.ndarray,
+    config: SynthesisConfig,
+    earlier_ids: Sequence[str] = (),
+    earlier_vectors: np.ndarray | None = None,
+) -> list[Decision]:
+    """Status and reason for every task of one scope. ``vectors[i]`` is task ``i``'s unit-length
+    instruction embedding; ``earlier_*`` are accepted tasks of earlier runs."""
+    if len(tasks) != len(vectors):
+        raise ValueError(f"{len(tasks)} tasks but {len(vectors)} vectors")
+    out: dict[str, Decision] = {}
+    ranked: list[int] = []
+    for i, t in enumerate(tasks):
+        if t.goal.status == "invalid":
+            out[t.id] = Decision(t.id, "filtered", "invalid_goal")
+        elif t.scores is None:
+            out[t.id] = Decision(t.id, "pending", "unscored")
+        elif t.scores.clarity < config.min_clarity:
+            out[t.id] = Decision(t.id, "filtered", "low_clarity")
+        elif t.scores.reasonableness < config.min_reasonableness:
+            out[t.id] = Decision(t.id, "filtered", "low_reasonableness")
+        else:
+            ranked.append(i)
+    ranked.sort(key=lambda i: rank_key(tasks[i]))
+    kept: list[int] = []
+    for i in ranked:
+        t = tasks[i]
+        if kept:
+            sims = vectors[kept] @ vectors[i]
+            j = int(np.argmax(sims))
+            if float(sims[j]) >= config.dedup_threshold:
+                out[t.id] = Decision(t.id, "filtered", f"duplicate_of:{tasks[kept[j]].id}")
+                continue
+        if earlier_vectors is not None and len(earlier_ids):
+            sims = earlier_vectors @ vectors[i]
+            j = int(np.argmax(sims))
+            if float(sims[j]) >= config.dedup_against_threshold:
+                out[t.id] = Decision(t.id, "filtered", f"duplicate_of:{earlier_ids[j]}")
+                continue
+        kept.append(i)
+    for n, i in enumerate(kept):
+        t = tasks[i]
+        out[t.id] = (
+            Decision(t.id, "accepted") if n < config.cap_per_app else Decision(t.id, "filtered", "over_cap")
+        )
+    return [out[t.id] for t in tasks]
+
+
+def score_histogram(tasks: Sequence[TaskRecord]) -> dict[int, int]:
+    """Score total (3–15) → how many scored tasks have it."""
+    hist: dict[int, int] = {}
+    for t in tasks:
+        if t.scores is not None:
+            hist[t.scores.total] = hist.get(t.scores.total, 0) + 1
+    return dict(sorted(hist.items()))

@@ -243,6 +243,8 @@ class TaskRepo:
 
     def apply_filter(self, decisions: Sequence[tuple[str, str, str]]) -> None:
         """(task id, status, reason) for every task of a filter scope, in one transaction."""
+        if not decisions:
+            return
         with self.store.transaction() as cur:
             cur.executemany(
                 "UPDATE tasks SET status = ?, reason = ? WHERE id = ?", [[s, r, t] for t, s, r in decisions]

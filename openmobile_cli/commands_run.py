@@ -8,6 +8,7 @@ import typer
 from rich.table import Table
 
 from openmobile_cli.commands_memory import print_quality, quality_rows
+from openmobile_cli.commands_synthesize import print_synthesis
 from openmobile_cli.context import console, ctx_of, fail, print_table
 from openmobile_cli.progress import follow
 from openmobile_cli.summaries import report
@@ -25,7 +26,8 @@ def register(app: typer.Typer) -> None:
         devices: Annotated[str | None, typer.Option(help="device pool spec")] = None,
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
-        simulated phone, then build its environment memory, with offline models (no emulator, no API key)."""
+        simulated phone, build its environment memory and synthesize tasks from it, with offline models
+        (no emulator, no API key)."""
         from flows.explore import plan_explore
         from flows.pipeline import pipeline_flow
         from tasks.runtime import store_for
@@ -39,10 +41,10 @@ def register(app: typer.Typer) -> None:
             console.print(
                 f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
                 f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
-                f"(models: {_models(settings)}), then building its memory"
+                f"(models: {_models(settings)}), then building its memory and synthesizing tasks"
             )
             sessions_done = lambda: store.count("sessions", "run_id = ?", [run])  # noqa: E731
-            with follow(f"run {run}: explore, then memory", plan.sessions, sessions_done):
+            with follow(f"run {run}: explore, memory, synthesize", plan.sessions, sessions_done):
                 summaries = pipeline_flow(
                     run=run,
                     apps=list(plan.labels),
@@ -81,6 +83,16 @@ def register(app: typer.Typer) -> None:
             "`openmobile memory show SCREEN_ID`; docs/explore.md and docs/memory.md explain the tables"
         )
         report(summaries["memory"], "memory")
+        if "synthesize" in summaries:
+            console.print(
+                "\n[bold]synthesize[/bold]: tasks from the memory (screen + short/long-term memory), "
+                "scored, deduplicated and capped per app"
+            )
+            print_synthesis(settings, run)
+            console.print(
+                f"next: `openmobile tasks --run {run}`, `openmobile tasks show TASK_ID`; docs/synthesis.md"
+            )
+            report(summaries["synthesize"], "synthesize")
 
 
 def _models(settings) -> str:

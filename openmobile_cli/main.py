@@ -178,6 +178,7 @@ def _register() -> None:
         commands_memory,
         commands_run,
         commands_sim,
+        commands_synthesize,
     )
 
     commands_run.register(app)
@@ -186,6 +187,7 @@ def _register() -> None:
     commands_llm.register(app)
     commands_sim.register(app)
     commands_memory.register(app)
+    commands_synthesize.register(app)
 
 
 _register()

@@ -9,64 +9,28 @@ from __future__ import annotations
 
 import pickle
 import random
-from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from typing import Any
 
 from openmobile_core.sim import theme as T
-from openmobile_core.sim.app import App, Ctx, ScreenDef
+from openmobile_core.sim.app import App, Ctx
+from openmobile_core.sim.apps import all_apps
+from openmobile_core.sim.hits import clip, inside, view_at
+from openmobile_core.sim.records import LAUNCHER, START_TIME, SYSTEM, Frame, Layer, PhoneState
+from openmobile_core.sim.render import render_png
+from openmobile_core.sim.system import SystemApp
 from openmobile_core.sim.views import UI, Entry, View
+from openmobile_core.sim.xmldump import dump
 
-LAUNCHER = "com.google.android.apps.nexuslauncher"
-SYSTEM = "android"
-START_TIME = datetime(2026, 10, 15, 9, 0, 0)
+__all__ = ["LAUNCHER", "START_TIME", "SYSTEM", "Frame", "Layer", "Phone", "PhoneState"]
+
 SECONDS_PER_INPUT = 5
-
-
-@dataclass
-class PhoneState:
-    seed: int
-    apps: dict[str, Any]
-    stacks: dict[str, list[Entry]]
-    foreground: str = LAUNCHER
-    recents: list[str] = field(default_factory=list)
-    system_dialog: Entry | None = None
-    system_dialog_app: str = ""
-    clock: datetime = START_TIME
-    clipboard: str = ""
-    inputs: int = 0
-
-
-@dataclass
-class Layer:
-    """One window of the composed screen: its views, whether it blocks what lies below, its package."""
-
-    root: View
-    package: str
-    modal: bool = False
-    dismiss: Any = None
-    screen: ScreenDef | None = None
-
-
-@dataclass
-class Frame:
-    layers: list[Layer]
-    keyboard: bool
-    package: str
-    activity: str
-    screen: ScreenDef
-    state_id: str
-    functionality_ids: tuple[str, ...]
-    dark: bool
 
 
 class Phone:
     """One independent simulated phone with its own state and seed."""
 
     def __init__(self, seed: int = 0, apps: list[App] | None = None) -> None:
-        from openmobile_core.sim.apps import all_apps
-        from openmobile_core.sim.system import SystemApp
-
         app_list = apps if apps is not None else all_apps()
         self.apps: dict[str, App] = {a.package: a for a in app_list}
         self.system = SystemApp()
@@ -250,7 +214,7 @@ class Phone:
                     )
             else:
                 ui.root.children.extend(ui.overlays)
-                _clip(ui.root, (0, 0, T.WIDTH, T.HEIGHT))
+                clip(ui.root, (0, 0, T.WIDTH, T.HEIGHT))
                 layers.append(Layer(ui.root, package, screen=screen))
             top_ui = ui
         assert top_ui is not None
@@ -321,10 +285,10 @@ class Phone:
         self._tick()
         for layer in reversed(frame.layers):
             if layer.root.kind == "keyboard":
-                if _inside(layer.root.rect, x, y):
+                if inside(layer.root.rect, x, y):
                     return  # keys are not modelled; typing goes through type_text
                 continue
-            hit = _hit(layer.root, x, y, long=long)
+            hit = view_at(layer.root, x, y, long=long)
             if hit is not None:
                 handler = hit.on_long_click if long else hit.on_click
                 if handler is not None:
@@ -332,7 +296,7 @@ class Phone:
                 self._dirty()
                 return
             if layer.modal:
-                card_hit = any(_inside(v.rect, x, y) for v in layer.root.children)
+                card_hit = any(inside(v.rect, x, y) for v in layer.root.children)
                 if not card_hit and layer.dismiss is not None and not long:
                     layer.dismiss()
                 return
@@ -346,7 +310,7 @@ class Phone:
         for layer in reversed(frame.layers):
             target = None
             for view in layer.root.walk():
-                if view.on_scroll is not None and _inside(view.rect, x1, y1):
+                if view.on_scroll is not None and inside(view.rect, x1, y1):
                     target = view
             if target is not None:
                 target.on_scroll(dy)  # type: ignore[misc]
@@ -431,61 +395,12 @@ class Phone:
 
     # outputs -----------------------------------------------------------------------------------------------
     def screenshot(self) -> bytes:
-        from openmobile_core.sim.render import render_png
-
         return render_png(self.frame(), self.now())
 
     def hierarchy(self) -> str:
-        from openmobile_core.sim.xmldump import dump
-
         return dump(self.frame())
 
 
 def _rng(seed: int, package: str, session: int) -> random.Random:
     # A string seed is hashed with SHA-512 by random.Random: stable across processes and platforms.
     return random.Random(f"{seed}:{package}:{session}")
-
-
-def _inside(rect: tuple[int, int, int, int], x: int, y: int) -> bool:
-    return rect[0] <= x < rect[2] and rect[1] <= y < rect[3]
-
-
-def _hit(root: View, x: int, y: int, *, long: bool) -> View | None:
-    """The last view in drawing order under the point that takes this kind of press."""
-    hit = None
-    for view in root.walk():
-        if not view.enabled or not _inside(view.rect, x, y):
-            continue
-        takes = (
-            (view.on_long_click is not None or view.long_clickable)
-            if long
-            else (view.on_click is not None or view.clickable)
-        )
-        if takes:
-            hit = view
-    return hit
-
-
-def _clip(root: View, rect: tuple[int, int, int, int]) -> None:
-    """Drop views outside ``rect``, clip the rest (children to their parent), keep the drawn rect."""
-    kept = []
-    for child in root.children:
-        clipped = _intersect(child.rect, rect)
-        if clipped is None:
-            continue
-        if child.full is None:
-            child.full = child.rect
-        child.rect = clipped
-        _clip(child, clipped)
-        kept.append(child)
-    root.children = kept
-
-
-def _intersect(
-    a: tuple[int, int, int, int], b: tuple[int, int, int, int]
-) -> tuple[int, int, int, int] | None:
-    x1, y1 = max(a[0], b[0]), max(a[1], b[1])
-    x2, y2 = min(a[2], b[2]), min(a[3], b[3])
-    if x2 <= x1 or y2 <= y1:
-        return None
-    return (x1, y1, x2, y2)

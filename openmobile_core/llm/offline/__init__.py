@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from openmobile_core.llm.offline.annotator import TreeAnnotator, annotate_tree
 from openmobile_core.llm.offline.base import OfflineBackend, OfflineRole
+from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
 from openmobile_core.llm.offline.reverse import ReverseTemplater
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
@@ -34,6 +35,7 @@ def default_offline_backend() -> OfflineBackend:
             HeuristicTaskScorer(),
             HeuristicSuccessJudge(),
             ReverseTemplater(),
+            OfflineGoal(),
             OfflinePing(),
         ]
     )
@@ -44,6 +46,7 @@ __all__ = [
     "HeuristicTaskScorer",
     "HintTextInput",
     "OfflineBackend",
+    "OfflineGoal",
     "OfflinePing",
     "OfflineRole",
     "ReverseTemplater",

@@ -215,3 +215,15 @@ def test_stages_plug_in_offline_implementations():
     verdict = client.run(MONITOR, MonitorInput("do it", ("a", "b"), b"png"))
     assert verdict == MonitorVerdict(False, "fine after 2 steps", "") and impl.calls == 1
     assert client.bind(shard_id="s1").run(MONITOR, MonitorInput("x", (), b"png")).deviated is False
+
+
+def test_heuristic_scores_count_a_checkable_goal():
+    """A terse instruction whose goal the phone can check is clear about its end state; each state
+    check of the goal counts as a step. On a real device (unknown) the wording alone decides."""
+    terse = "Turn off Wi-Fi and enable airplane mode"
+    unknown = score_task(ScoringInput("Settings", terse))
+    checkable = score_task(ScoringInput("Settings", terse, goal_checkable=True, goal_checks=3))
+    not_checkable = score_task(ScoringInput("Settings", terse, goal_checkable=False))
+    assert checkable.clarity == unknown.clarity + 1 and "checkable goal" in checkable.reason
+    assert checkable.complexity > unknown.complexity
+    assert not_checkable.clarity == unknown.clarity and "not machine-checkable" in not_checkable.reason

@@ -64,11 +64,16 @@ def tasks_reply(request: RecordedRequest) -> str:
     """Two concrete, distinct tasks per request (words chosen from the request's hash, so requests
     for different screens get tasks that do not deduplicate into one)."""
     digest = hashlib.sha256(request.text().encode() + "".join(request.images()).encode()).hexdigest()
-    app = re.search(r"\*\*App\*\*: (.*)", request.text())
+    app = re.search(r"\*\*App\*\*: (.*)", request.text()) or re.search(r"^App: (.*)$", request.text(), re.M)
     name = app.group(1) if app else "the app"
     words = ["Gym", "Dentist", "Piano", "Budget", "Garden", "Flight", "Yoga", "Chess", "Laundry", "Taxes"]
     a, b = words[int(digest[:2], 16) % 10], words[int(digest[2:4], 16) % 10]
     h = int(digest[4:6], 16) % 12 + 1
+    if '"low_level"' in request.text():  # the reverse baseline's prompt: one object
+        return json.dumps(
+            {"low_level": "Tap the highlighted control", "reasoning": "widen it",
+             "task": f"In {name}, add an entry titled '{a} {digest[:4]}' for {h}:30 and share it with 'Ann Lee'"}
+        )  # fmt: skip
     return json.dumps(
         [
             {"reasoning": "combine the form and the list", "task": f"In {name}, create an entry titled '{a} {digest[:4]}' at {h}:15 and mark it as a favourite"},

@@ -113,7 +113,8 @@ class TaskRecord:
     status: TaskStatus = "filtered"
     reason: str = ""  # low_clarity, low_reasonableness, duplicate_of:<id>, over_cap, invalid_goal
     provenance: dict[str, Any] = field(default_factory=dict)  # context screen and functionality ids
-    source_id: str = ""  # what was sent to the generator: a screen (memory), session (coupled), transition (reverse)
+    # What the generator was given: a screen (memory), a session (coupled), a transition (reverse).
+    source_id: str = ""
 
 
 SourceStatus = Literal["done", "failed"]

@@ -162,3 +162,41 @@ def test_bad_input_fails_before_any_flow(remembered, tmp_path):
         assert server.requests == []
         assert not [s for s in RunRepo(store_for(data_dir)).shards() if s.stage == "synthesize"]
     close_all()
+
+
+def test_make_run_synthesizes_every_app_with_the_offline_generator(prefect_server, tmp_path):
+    """`openmobile run` (what `make run` runs): explore, memory, synthesize, all offline. Every app has
+    ≥ 5 accepted tasks, each with a valid goal; no two accepted tasks of an app at cosine ≥ 0.8; none
+    over the cap; every task names the offline generator; a second synthesize costs nothing."""
+    import numpy as np
+
+    from openmobile_core.memory.embed import make_embedder
+    from openmobile_core.sim.apps import user_packages
+
+    close_all()
+    data_dir = tmp_path / "data"
+    runner = CliRunner()
+    result = runner.invoke(app, ["--data-dir", str(data_dir), "run", "--run", "demo", "--sessions", "2"])
+    assert result.exit_code == 0, result.output
+    assert "accepted per app, with two examples" in result.output
+    store = store_for(data_dir)
+    repo = TaskRepo(store)
+    embedder = make_embedder()
+    cap = Settings().synthesis.cap_per_app
+    for package in user_packages():
+        accepted = repo.tasks("demo", package, "memory", "accepted")
+        assert len(accepted) >= 5, (package, len(accepted))
+        assert len(accepted) <= cap
+        assert all(t.goal.status == "valid" and (t.goal.checks or t.goal.answer) for t in accepted), package
+        assert {t.producer.model for t in accepted} == {"offline:composer"}
+        v = embedder.embed([t.instruction for t in accepted])
+        sims = v @ v.T - 2 * np.eye(len(accepted))
+        assert float(sims.max()) < 0.8, package
+        assert package in result.output  # the per-app table
+    calls, counts = store.count("llm_calls"), store.table_counts()
+    close_all()
+    result = runner.invoke(app, ["--data-dir", str(data_dir), "synthesize", "--run", "demo"])
+    assert result.exit_code == 0, result.output
+    store = store_for(data_dir)
+    assert store.count("llm_calls") == calls and store.table_counts() == counts
+    close_all()

@@ -17,12 +17,10 @@ from __future__ import annotations
 
 import hashlib
 import random
-import re
 
-from openmobile_core.llm.offline.recipes import RECIPES, Recipe, RecipeCtx, goal_of
+from openmobile_core.llm.offline.recipes import Recipe, RecipeCtx, goal_of, recipes_for
 from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
 from openmobile_core.llm.prompts.task_synthesis import SynthesisInput, SynthesizedTask
-from openmobile_core.sim.phone import Phone
 from openmobile_core.store.records.tasks import Goal
 
 NAME = "offline:composer"
@@ -69,9 +67,11 @@ def _draw(recipes: tuple[Recipe, ...], inputs: SynthesisInput, rng: random.Rando
 def compose(inputs: SynthesisInput) -> list[SynthesizedTask]:
     rng = random.Random(_seed(inputs))
     want = max(1, min(3, inputs.max_tasks))
-    recipes = RECIPES.get(inputs.app)
+    recipes = recipes_for(inputs.app)
     if not recipes:
         return _unverifiable(inputs, rng, want)
+    from openmobile_core.sim.phone import Phone  # lazily: a real-device run never imports the simulator
+
     phone = Phone(seed=0 if inputs.seed is None else inputs.seed)
     ctx = RecipeCtx(inputs.app, inputs.app_name, phone.app_state(inputs.app), phone.now().date(), rng)
     tasks: list[SynthesizedTask] = []
@@ -86,13 +86,8 @@ def compose(inputs: SynthesisInput) -> list[SynthesizedTask]:
     return tasks
 
 
-_LEAD = re.compile(r"^(opens?|shows?|lets? the user|allows? the user to|starts?|changes?|turns?)\s+", re.I)
-
-
 def _phrase(e: ExtractedFunctionality) -> str:
-    text = e.description.strip().rstrip(".")
-    text = _LEAD.sub("", text) if not e.label else text
-    return e.label.strip() if e.label and len(text) > 90 else text
+    return e.description.strip().rstrip(".") or e.label.strip()
 
 
 def _unverifiable(inputs: SynthesisInput, rng: random.Random, want: int) -> list[SynthesizedTask]:

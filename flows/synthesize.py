@@ -20,6 +20,7 @@ from openmobile_core.errors import ConfigError
 from openmobile_core.store.memory import MemoryRepo
 from openmobile_core.store.runs import RunRepo
 from openmobile_core.synthesis.candidates import split_budget
+from openmobile_core.synthesis.filter import load_task_file, task_file_digest
 from tasks.retry import with_retries
 from tasks.runtime import store_for
 from tasks.synthesize import synthesize_app_task
@@ -48,7 +49,9 @@ def synthesis_settings(
 
 def synthesize_targets(settings: Settings, run: str, apps: list[str] | None) -> list[str]:
     """The shards to run: ``apps`` (each must have a memory in ``run``), default every app with one.
-    ``ConfigError`` for a run without memory or an unknown app."""
+    ``ConfigError`` for a run without memory, an unknown app or an unreadable task file."""
+    if settings.synthesis.dedup_against_file:
+        load_task_file(settings.synthesis.dedup_against_file)  # a missing or malformed file fails here
     built = memory_apps(settings, run)
     if not built:
         raise ConfigError(f"run {run!r} has no memory yet: run `openmobile memory --run {run}` first")
@@ -66,6 +69,10 @@ def synthesize_params(settings: Settings, budget: int, functionalities: int) -> 
         "budget": budget,
         "functionalities": functionalities,
         "synthesis": settings.synthesis.model_dump(mode="json"),
+        # A task file's content, not only its path, decides what is a duplicate.
+        "dedup_file": task_file_digest(settings.synthesis.dedup_against_file)
+        if settings.synthesis.dedup_against_file
+        else None,
         "memory": settings.memory.model_dump(mode="json"),
         "models": {r: settings.models.role(r).model_dump(mode="json") for r in MODEL_ROLES},
     }

@@ -188,6 +188,10 @@ class SynthesisConfig(_Section):
     dedup_against_runs: tuple[str, ...] = Field(
         default=(), description="earlier runs whose accepted tasks new tasks must not repeat"
     )
+    dedup_against_file: str | None = Field(
+        default=None,
+        description="a task file (JSONL with 'instruction', or one instruction a line) new tasks must not repeat",
+    )
     dedup_against_threshold: float = Field(default=0.9, gt=0, le=1)
 
 

@@ -5,8 +5,8 @@
    ``min_reasonableness`` → ``low_reasonableness``;
 2. the rest, best score first (total, then complexity, then id), greedily deduplicated by embedding
    cosine ≥ ``dedup_threshold``: a task that close to one already kept is ``duplicate_of:<that id>``
-   (the closest one); optionally also against earlier runs' accepted tasks at
-   ``dedup_against_threshold``;
+   (the closest one); optionally also against earlier runs' accepted tasks and a task file
+   (``file:<name>#<line>``) at ``dedup_against_threshold``;
 3. the per-app cap: past ``cap_per_app`` kept tasks → ``over_cap``.
 
 A task without scores (its judge call failed) stays ``pending`` and takes no part in 2–3 until it is
@@ -15,12 +15,16 @@ scored. One scope is one (run, app, strategy): strategies are filtered apart so 
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from openmobile_core.config import SynthesisConfig
+from openmobile_core.errors import ConfigError
 from openmobile_core.store.records.tasks import TaskRecord
 
 
@@ -83,6 +87,36 @@ def decide(
             Decision(t.id, "accepted") if n < config.cap_per_app else Decision(t.id, "filtered", "over_cap")
         )
     return [out[t.id] for t in tasks]
+
+
+def load_task_file(path: str | Path) -> list[tuple[str, str]]:
+    """(id, instruction) of a task file: JSONL objects with ``instruction`` (or ``task``), or plain
+    lines; blank lines are skipped. The id is ``file:<name>#<line>``."""
+    p = Path(path).expanduser()
+    try:
+        lines = p.read_text(encoding="utf-8").splitlines()
+    except OSError as exc:
+        raise ConfigError(f"synthesis.dedup_against_file: cannot read {p}: {exc}") from None
+    out = []
+    for n, line in enumerate(lines, 1):
+        text = line.strip()
+        if not text:
+            continue
+        if text.startswith("{"):
+            try:
+                data = json.loads(text)
+            except json.JSONDecodeError:
+                raise ConfigError(f"{p}:{n}: not valid JSON") from None
+            text = str(data.get("instruction") or data.get("task") or "").strip()
+            if not text:
+                raise ConfigError(f"{p}:{n}: a JSON line needs an 'instruction'")
+        out.append((f"file:{p.name}#{n}", text))
+    return out
+
+
+def task_file_digest(path: str | Path) -> str:
+    """What the filter's result depends on in a task file (for the shard's params)."""
+    return hashlib.sha256(json.dumps(load_task_file(path)).encode()).hexdigest()[:16]
 
 
 def score_histogram(tasks: Sequence[TaskRecord]) -> dict[int, int]:

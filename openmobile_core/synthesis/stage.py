@@ -33,7 +33,7 @@ from openmobile_core.store.runs import RunRepo
 from openmobile_core.store.tasks import TaskRepo
 from openmobile_core.synthesis.candidates import memory_candidates, pick, reverse_candidates
 from openmobile_core.synthesis.context import SourceContext, coupled_context, memory_context, reverse_context
-from openmobile_core.synthesis.filter import Decision, decide, score_histogram
+from openmobile_core.synthesis.filter import Decision, decide, load_task_file, score_histogram
 from openmobile_core.synthesis.generate import GoalResolver, SourceFailure, generate_sources
 
 STAGE = "synthesize"
@@ -256,7 +256,8 @@ def score_tasks(
 def filter_scope(
     store: Store, embedder: Embedder, tasks: Sequence[TaskRecord], config: SynthesisConfig
 ) -> list[Decision]:
-    """The filter's decisions for one (run, app, strategy) scope, with the earlier runs' accepted tasks."""
+    """The filter's decisions for one (run, app, strategy) scope, against the earlier runs' accepted
+    tasks and the task file when configured."""
     vectors = embedder.embed([t.instruction for t in tasks]) if tasks else np.zeros((0, 1), dtype=np.float32)
     earlier: list[TaskRecord] = []
     if tasks and config.dedup_against_runs:
@@ -265,8 +266,11 @@ def filter_scope(
         for other in config.dedup_against_runs:
             if other != run_id:
                 earlier += repo.tasks(other, tasks[0].app, status="accepted")
-    earlier_vectors = embedder.embed([t.instruction for t in earlier]) if earlier else None
-    return decide(tasks, vectors, config, [t.id for t in earlier], earlier_vectors)
+    pairs = [(t.id, t.instruction) for t in earlier]
+    if tasks and config.dedup_against_file:
+        pairs += load_task_file(config.dedup_against_file)
+    earlier_vectors = embedder.embed([text for _, text in pairs]) if pairs else None
+    return decide(tasks, vectors, config, [i for i, _ in pairs], earlier_vectors)
 
 
 def _result(

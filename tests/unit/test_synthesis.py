@@ -3,6 +3,7 @@ strategies, filter reasons and ids (the generator behind the fake OpenAI-compati
 
 from __future__ import annotations
 
+import json
 import re
 
 import numpy as np
@@ -236,3 +237,32 @@ def test_candidates_are_seeded_capped_and_need_a_predecessor(built):
     assert pick(screens, 5, 8, CLOCK, "memory") != first  # another run seed, another order
     assert split_budget(["b", "a", "c"], 40, 7) == {"a": 3, "b": 2, "c": 2}
     assert split_budget(["a", "b"], 2, 100) == {"a": 2, "b": 2} and split_budget(["a"], 9, None) == {"a": 9}
+
+
+def test_dedup_against_a_task_file(run_dir, tmp_path):
+    """A task that repeats an instruction of the configured task file is dropped as
+    ``duplicate_of:file:<name>#<line>``, without asking the generator again."""
+    from openmobile_core.errors import ConfigError
+    from openmobile_core.synthesis.filter import load_task_file
+
+    with Store(run_dir) as store, FakeOpenAIServer(tasks_reply) as server:
+        client = model_client(store, server.base_url)
+        synthesize(store, client, budget=2)
+        first = sorted(TaskRepo(store).tasks(RUN, status="accepted"), key=lambda t: t.id)[0]
+        task_file = tmp_path / "tasks.jsonl"
+        task_file.write_text(
+            '\n{"instruction": "Water the plants on the balcony every Sunday"}\n'
+            + json.dumps({"instruction": first.instruction})
+            + "\n"
+        )
+        server.reset_log()
+        synthesize(store, client, budget=2, config=SynthesisConfig(dedup_against_file=str(task_file)))
+        assert server.requests == []
+        again = TaskRepo(store).task(first.id)
+        assert (again.status, again.reason) == ("filtered", "duplicate_of:file:tasks.jsonl#3")
+    assert [i for i, _ in load_task_file(task_file)] == ["file:tasks.jsonl#2", "file:tasks.jsonl#3"]
+    (tmp_path / "bad.jsonl").write_text('{"title": "no instruction"}\n')
+    with pytest.raises(ConfigError, match="needs an 'instruction'"):
+        load_task_file(tmp_path / "bad.jsonl")
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_task_file(tmp_path / "missing.jsonl")

@@ -13,6 +13,7 @@ from openmobile_core.llm.offline.base import OfflineBackend, OfflineRole
 from openmobile_core.llm.offline.generator import ComposerGenerator
 from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
+from openmobile_core.llm.offline.reverse import ReverseTemplater
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
 from openmobile_core.llm.prompts.ping import PingInput, Pong
 
@@ -34,6 +35,7 @@ def default_offline_backend() -> OfflineBackend:
             HintTextInput(),
             HeuristicTaskScorer(),
             HeuristicSuccessJudge(),
+            ReverseTemplater(),
             ComposerGenerator(),
             OfflineGoal(),
             OfflinePing(),
@@ -50,6 +52,7 @@ __all__ = [
     "OfflineGoal",
     "OfflinePing",
     "OfflineRole",
+    "ReverseTemplater",
     "TreeAnnotator",
     "annotate_tree",
     "choose_text",

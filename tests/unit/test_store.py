@@ -200,3 +200,22 @@ def test_metrics_upsert(data_dir):
         runs.put_metrics("r1", "memory", "app", {"purity": 0.9})
         runs.put_metrics("r1", "memory", "app", {"purity": 0.97})
         assert runs.metrics("r1") == [{"stage": "memory", "app": "app", "name": "purity", "value": 0.97}]
+
+
+def test_migrations_load_from_numbered_sql_files(tmp_path):
+    from openmobile_core.store.schema import MIGRATIONS, load_migrations
+
+    assert [v for v, _, _ in MIGRATIONS] == list(range(1, len(MIGRATIONS) + 1))
+    (tmp_path / "0001_first.sql").write_text(
+        "-- two tables\nCREATE TABLE a (x INTEGER);\n\n-- a comment; with a semicolon\nCREATE TABLE b (y INTEGER);\n"
+    )
+    assert load_migrations(tmp_path) == [
+        (1, "two tables", ["CREATE TABLE a (x INTEGER)", "CREATE TABLE b (y INTEGER)"])
+    ]
+    (tmp_path / "0003_gap.sql").write_text("-- after a gap\nSELECT 1;\n")
+    with pytest.raises(ValueError, match="without gaps"):
+        load_migrations(tmp_path)
+    (tmp_path / "0003_gap.sql").unlink()
+    (tmp_path / "0002_bare.sql").write_text("SELECT 1;\n")
+    with pytest.raises(ValueError, match="description"):
+        load_migrations(tmp_path)

@@ -1,6 +1,6 @@
-"""How a simulated app is declared: typed state, screen templates (their metadata read from the app's
-template data file) with their functionalities, and the ``Ctx`` a screen builds its views and
-handlers with."""
+"""How a simulated app is declared: its identity and screen templates (read from the app's template
+data file) with their functionalities, its screens, seed and checkers, and the ``Ctx`` a screen builds
+its views and handlers with."""
 
 from __future__ import annotations
 
@@ -70,17 +70,53 @@ _OPTIONAL = ("activity", "overlay")
 _TYPES = frozenset(get_args(FunctionalityType))
 
 
+APP_ENTRY = "app"
+_IDENTITY_REQUIRED = ("package", "key", "label")
+_IDENTITY_OPTIONAL = ("launch_screen", "main_activity", "icon_color")
+
+
 @functools.cache
-def load_templates(path: Path) -> dict[str, Template]:
-    """The templates of one data file, keyed by template id, in the file's order (checked: a bad
-    file is a ``ValueError`` naming the file and the template)."""
+def _read(path: Path) -> dict[str, Any]:
     try:
         raw = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise ValueError(f"{path}: cannot read the screen templates: {exc}") from exc
     if not isinstance(raw, dict):
         raise ValueError(f"{path}: expected an object of templates keyed by template id")
-    return {id: _template(path, id, spec) for id, spec in raw.items()}
+    return raw
+
+
+@functools.cache
+def load_templates(path: Path) -> dict[str, Template]:
+    """The templates of one data file, keyed by template id, in the file's order (checked: a bad
+    file is a ``ValueError`` naming the file and the template); the ``"app"`` entry is no template."""
+    return {id: _template(path, id, spec) for id, spec in _read(path).items() if id != APP_ENTRY}
+
+
+@functools.cache
+def load_identity(path: Path) -> dict[str, Any]:
+    """The app's identity the data file's ``"app"`` entry declares (package, key, label and optional
+    launch screen, main activity, icon colour), checked; empty when the file has none."""
+    spec = _read(path).get(APP_ENTRY)
+    if spec is None:
+        return {}
+    where = f"{path}: the {APP_ENTRY!r} entry"
+    if not isinstance(spec, dict):
+        raise ValueError(f"{where}: expected an object")
+    unknown = sorted(set(spec) - {*_IDENTITY_REQUIRED, *_IDENTITY_OPTIONAL})
+    missing = [k for k in _IDENTITY_REQUIRED if k not in spec]
+    if unknown or missing:
+        raise ValueError(f"{where}: unknown keys {unknown}, missing keys {missing}")
+    if not all(isinstance(v, str) for k, v in spec.items() if k != "icon_color"):
+        raise ValueError(f"{where}: {', '.join(k for k in spec if k != 'icon_color')} must be strings")
+    identity = dict(spec)
+    if "icon_color" in spec:
+        colour = spec["icon_color"]
+        ok = isinstance(colour, list) and len(colour) == 3
+        if not ok or not all(isinstance(c, int) and 0 <= c <= 255 for c in colour):
+            raise ValueError(f"{where}: icon_color must be [red, green, blue] in 0-255, not {colour!r}")
+        identity["icon_color"] = tuple(colour)
+    return identity
 
 
 def _template(path: Path, id: str, spec: Any) -> Template:
@@ -111,10 +147,13 @@ def _template(path: Path, id: str, spec: Any) -> Template:
 
 
 class App:
-    """Base class of a simulated app. Subclasses set the class attributes, implement ``initial_state``
-    and register screens with the ``screen`` decorator on their instance in ``__init__``; each
-    template's title, kind, activity, overlay and functionalities come from ``templates_file`` (next
-    to the module defining the subclass), which must declare exactly the screens registered."""
+    """Base class of a simulated app. Its identity (package, key, label, launch screen, main
+    activity, icon colour) comes from the ``"app"`` entry of ``templates_file`` (next to the module
+    defining the subclass), or else from the class attributes; each template's title, kind, activity,
+    overlay and functionalities come from the same file, which must declare exactly the screens
+    registered. A subclass lists ``SCREENS`` (functions ``(app) -> None`` registering one screen
+    each, in catalog order), ``seed_state(rng, now)`` (its fresh data), ``CHECKERS`` and
+    ``ENTITIES``; or it overrides ``register``, ``initial_state``, ``vocabulary``, ``entity_kinds``."""
 
     package: str = ""
     key: str = ""
@@ -123,9 +162,15 @@ class App:
     main_activity: str = ".MainActivity"
     icon_color: tuple[int, int, int] = (26, 115, 232)
     templates_file: ClassVar[str] = "templates.json"
+    SCREENS: ClassVar[tuple[Callable[[App], None], ...]] = ()
+    seed_state: ClassVar[Callable[[random.Random, datetime], Any] | None] = None
+    CHECKERS: ClassVar[tuple[CheckerSpec, ...]] = ()
+    ENTITIES: ClassVar[tuple[EntityKind, ...]] = ()
 
     def __init__(self) -> None:
         self.screens: dict[str, ScreenDef] = {}
+        for name, value in load_identity(self.templates_path()).items():
+            setattr(self, name, value)
         self.templates = load_templates(self.templates_path())
         self.register()
         unused = [id for id in self.templates if id not in self.screens]
@@ -138,12 +183,15 @@ class App:
         return Path(module or ".").resolve().parent / self.templates_file
 
     def register(self) -> None:
-        """Declare the app's screens (called once from ``__init__``)."""
-        raise NotImplementedError
+        """Declare the app's screens (called once from ``__init__``): each of ``SCREENS`` in order."""
+        for screen in self.SCREENS:
+            screen(self)
 
     def initial_state(self, rng: random.Random, now: datetime) -> Any:
-        """Fresh app data drawn from ``rng`` (seeded per phone, app and session)."""
-        raise NotImplementedError
+        """Fresh app data drawn from ``rng`` (seeded per phone, app and session): ``seed_state``'s,
+        None for an app with no data of its own."""
+        seed = type(self).seed_state  # read off the class: a plain function, not a bound method
+        return None if seed is None else seed(rng, now)
 
     def template(self, id: str) -> Template:
         """The data-file template ``id`` (a screen with no template there is an error)."""
@@ -179,11 +227,11 @@ class App:
 
     def vocabulary(self) -> tuple[CheckerSpec, ...]:
         """The app's checkers: named pure predicates ``fn(state, *args) -> bool`` with typed parameters."""
-        return ()
+        return self.CHECKERS
 
     def entity_kinds(self) -> tuple[EntityKind, ...]:
         """The kinds of entity (contacts, files, alarms …) checkers name, and how to list them."""
-        return ()
+        return self.ENTITIES
 
     def checkers(self) -> dict[str, Callable[..., bool]]:
         """The vocabulary's predicates by name (see ``sim.checks``)."""

@@ -101,3 +101,36 @@ def test_every_app_declares_exactly_its_templates_in_file_order():
             assert [f.id for f in screen.functionalities] == [
                 f"{app.key}.{id}.{local}" for local, *_ in templates[id].funcs
             ]
+
+
+def test_the_app_entry_declares_the_identity_and_is_no_template(tmp_path):
+    identity = {"package": "com.example.other", "key": "other", "label": "Other", "icon_color": [1, 2, 3]}
+    app = _app(_write(tmp_path, {"app": identity, **GOOD}))
+    assert (app.package, app.key, app.label, app.icon_color) == (
+        "com.example.other",
+        "other",
+        "Other",
+        (1, 2, 3),
+    )
+    assert (app.launch_screen, app.main_activity) == ("main", ".MainActivity")
+    assert (
+        list(app.screens) == ["main", "pick"]
+        and app.screens["main"].functionalities[0].id == "other.main.open"
+    )
+
+
+@pytest.mark.parametrize(
+    ("identity", "message"),
+    [
+        ({"package": "p", "key": "k"}, "missing keys ['label']"),
+        ({"package": "p", "key": "k", "label": "L", "colour": "red"}, "unknown keys ['colour']"),
+        ({"package": "p", "key": "k", "label": 3}, "must be strings"),
+        ({"package": "p", "key": "k", "label": "L", "icon_color": [1, 2]}, "icon_color must be"),
+        ({"package": "p", "key": "k", "label": "L", "icon_color": [1, 2, 300]}, "icon_color must be"),
+    ],
+)
+def test_a_bad_app_entry_is_a_clear_error_at_construction(tmp_path, identity, message):
+    path = _write(tmp_path, {"app": identity, **GOOD})
+    with pytest.raises(ValueError) as info:
+        _app(path)
+    assert message in str(info.value) and str(path) in str(info.value)

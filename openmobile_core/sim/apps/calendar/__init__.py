@@ -8,49 +8,29 @@ checkers.
 
 from __future__ import annotations
 
-import random
-from datetime import datetime
-
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.calendar import screens_browse, screens_dialogs, screens_editor
 from openmobile_core.sim.apps.calendar.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.calendar.seed import seed_state
-from openmobile_core.sim.apps.calendar.state import CalendarState
-from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class CalendarApp(App):
-    package = "com.simplemobiletools.calendar.pro"
-    key = "calendar"
-    label = "Calendar"
-    launch_screen = "month"
-    main_activity = ".activities.MainActivity"
-    icon_color = (244, 81, 30)
-
-    def initial_state(self, rng: random.Random, now: datetime) -> CalendarState:
-        return seed_state(rng, now)
-
-    def vocabulary(self) -> tuple[CheckerSpec, ...]:
-        return CHECKERS
-
-    def entity_kinds(self) -> tuple[EntityKind, ...]:
-        return ENTITIES
-
-    def register(self) -> None:
-        for screen in (
-            screens_browse.month,
-            screens_browse.day,
-            screens_browse.event,
-            screens_browse.search,
-            screens_browse.menu,
-            screens_browse.settings,
-            screens_editor.edit,
-            screens_editor.date_picker,
-            screens_editor.time_picker,
-            screens_dialogs.repeat,
-            screens_dialogs.reminder,
-            screens_dialogs.duration,
-            screens_dialogs.week_start,
-            screens_dialogs.delete,
-        ):
-            screen(self)
+    SCREENS = (
+        screens_browse.month,
+        screens_browse.day,
+        screens_browse.event,
+        screens_browse.search,
+        screens_browse.menu,
+        screens_browse.settings,
+        screens_editor.edit,
+        screens_editor.date_picker,
+        screens_editor.time_picker,
+        screens_dialogs.repeat,
+        screens_dialogs.reminder,
+        screens_dialogs.duration,
+        screens_dialogs.week_start,
+        screens_dialogs.delete,
+    )
+    seed_state = seed_state
+    CHECKERS = CHECKERS
+    ENTITIES = ENTITIES

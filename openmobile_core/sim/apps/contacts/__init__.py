@@ -7,51 +7,32 @@ search, contact details with call/text/email, delete and share, the edit form, l
 
 from __future__ import annotations
 
-import random
-from datetime import datetime
-
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.contacts import screens_browse, screens_forms
 from openmobile_core.sim.apps.contacts.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.contacts.seed import seed_state
 from openmobile_core.sim.apps.contacts.state import Contact, ContactsState
-from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 __all__ = ["Contact", "ContactsApp", "ContactsState"]
 
 
 class ContactsApp(App):
-    package = "com.google.android.contacts"
-    key = "contacts"
-    label = "Contacts"
-    launch_screen = "main"
-    main_activity = "com.android.contacts.activities.PeopleActivity"
-    icon_color = (26, 115, 232)
-
-    def initial_state(self, rng: random.Random, now: datetime) -> ContactsState:
-        return seed_state(rng, now)
-
-    def register(self) -> None:
-        for screen in (
-            screens_browse.main,
-            screens_browse.main_menu,
-            screens_browse.search,
-            screens_browse.detail,
-            screens_browse.detail_menu,
-            screens_browse.delete_confirm,
-            screens_browse.share,
-            screens_forms.edit,
-            screens_forms.labels,
-            screens_forms.label_choice,
-            screens_forms.label_create,
-            screens_forms.settings,
-            screens_forms.sort_by,
-            screens_forms.name_format,
-        ):
-            screen(self)
-
-    def vocabulary(self) -> tuple[CheckerSpec, ...]:
-        return CHECKERS
-
-    def entity_kinds(self) -> tuple[EntityKind, ...]:
-        return ENTITIES
+    SCREENS = (
+        screens_browse.main,
+        screens_browse.main_menu,
+        screens_browse.search,
+        screens_browse.detail,
+        screens_browse.detail_menu,
+        screens_browse.delete_confirm,
+        screens_browse.share,
+        screens_forms.edit,
+        screens_forms.labels,
+        screens_forms.label_choice,
+        screens_forms.label_create,
+        screens_forms.settings,
+        screens_forms.sort_by,
+        screens_forms.name_format,
+    )
+    seed_state = seed_state
+    CHECKERS = CHECKERS
+    ENTITIES = ENTITIES

@@ -8,48 +8,28 @@ bars, ``screens_*`` one function per screen, ``checks`` the checkers.
 
 from __future__ import annotations
 
-import random
-from datetime import datetime
-
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.expense import screens_browse, screens_edit, screens_settings
 from openmobile_core.sim.apps.expense.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.expense.seed import seed_state
-from openmobile_core.sim.apps.expense.state import ExpenseState
-from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class ExpenseApp(App):
-    package = "com.arduia.expense"
-    key = "expense"
-    label = "Expense"
-    launch_screen = "home"
-    main_activity = ".ui.MainActivity"
-    icon_color = (46, 125, 50)
-
-    def initial_state(self, rng: random.Random, now: datetime) -> ExpenseState:
-        return seed_state(rng, now)
-
-    def register(self) -> None:
-        for screen in (
-            screens_browse.home,
-            screens_browse.list_,
-            screens_browse.detail,
-            screens_browse.stats,
-            screens_browse.search,
-            screens_browse.menu,
-            screens_settings.settings,
-            screens_edit.form,
-            screens_edit.category,
-            screens_edit.date_,
-            screens_edit.delete,
-            screens_settings.currency,
-            screens_settings.first_day,
-        ):
-            screen(self)
-
-    def vocabulary(self) -> tuple[CheckerSpec, ...]:
-        return CHECKERS
-
-    def entity_kinds(self) -> tuple[EntityKind, ...]:
-        return ENTITIES
+    SCREENS = (
+        screens_browse.home,
+        screens_browse.list_,
+        screens_browse.detail,
+        screens_browse.stats,
+        screens_browse.search,
+        screens_browse.menu,
+        screens_settings.settings,
+        screens_edit.form,
+        screens_edit.category,
+        screens_edit.date_,
+        screens_edit.delete,
+        screens_settings.currency,
+        screens_settings.first_day,
+    )
+    seed_state = seed_state
+    CHECKERS = CHECKERS
+    ENTITIES = ENTITIES

@@ -8,9 +8,6 @@ checkers.
 
 from __future__ import annotations
 
-import random
-from datetime import datetime
-
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.markor import (
     screens_dialogs,
@@ -21,44 +18,28 @@ from openmobile_core.sim.apps.markor import (
 from openmobile_core.sim.apps.markor.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.markor.seed import seed_state
 from openmobile_core.sim.apps.markor.state import MarkorState, MdFile
-from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 __all__ = ["MarkorApp", "MarkorState", "MdFile"]
 
 
 class MarkorApp(App):
-    package = "net.gsantner.markor"
-    key = "markor"
-    label = "Markor"
-    launch_screen = "main"
-    main_activity = ".activity.MainActivity"
-    icon_color = (84, 110, 122)
-
-    def initial_state(self, rng: random.Random, now: datetime) -> MarkorState:
-        return seed_state(rng, now)
-
-    def register(self) -> None:
-        for screen in (
-            screens_files.main,
-            screens_files.menu,
-            screens_document.editor,
-            screens_document.viewer,
-            screens_files.search,
-            screens_settings.settings,
-            screens_dialogs.new_file,
-            screens_dialogs.new_folder,
-            screens_dialogs.file_menu,
-            screens_dialogs.rename,
-            screens_dialogs.delete,
-            screens_dialogs.move,
-            screens_dialogs.share,
-            screens_settings.sort,
-            screens_settings.default_ext,
-        ):
-            screen(self)
-
-    def vocabulary(self) -> tuple[CheckerSpec, ...]:
-        return CHECKERS
-
-    def entity_kinds(self) -> tuple[EntityKind, ...]:
-        return ENTITIES
+    SCREENS = (
+        screens_files.main,
+        screens_files.menu,
+        screens_document.editor,
+        screens_document.viewer,
+        screens_files.search,
+        screens_settings.settings,
+        screens_dialogs.new_file,
+        screens_dialogs.new_folder,
+        screens_dialogs.file_menu,
+        screens_dialogs.rename,
+        screens_dialogs.delete,
+        screens_dialogs.move,
+        screens_dialogs.share,
+        screens_settings.sort,
+        screens_settings.default_ext,
+    )
+    seed_state = seed_state
+    CHECKERS = CHECKERS
+    ENTITIES = ENTITIES

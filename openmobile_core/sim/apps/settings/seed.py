@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from datetime import datetime
 
 from openmobile_core.sim.apps.settings.state import TIMEOUTS, Network, SettingsState
 
@@ -34,7 +35,7 @@ BT_DEVICES = [
 ]
 
 
-def seed_state(rng: random.Random) -> SettingsState:
+def seed_state(rng: random.Random, now: datetime) -> SettingsState:
     ssids = rng.sample(SSIDS, rng.randint(5, 9))
     networks = [Network(s, rng.random() < 0.8, rng.randint(1, 4)) for s in ssids]
     networks[0].saved = True

@@ -7,49 +7,29 @@ arguments, ``screens_*`` one function per screen, ``checks`` the checkers.
 
 from __future__ import annotations
 
-import random
-from datetime import datetime
-
 from openmobile_core.sim.app import App
 from openmobile_core.sim.apps.tasks import screens_browse, screens_dialogs, screens_editor, screens_lists
 from openmobile_core.sim.apps.tasks.checks import CHECKERS, ENTITIES
 from openmobile_core.sim.apps.tasks.seed import seed_state
-from openmobile_core.sim.apps.tasks.state import TasksState
-from openmobile_core.sim.vocab import CheckerSpec, EntityKind
 
 
 class TasksApp(App):
-    package = "org.tasks"
-    key = "tasks"
-    label = "Tasks"
-    launch_screen = "main"
-    main_activity = "com.todoroo.astrid.activity.MainActivity"
-    icon_color = (33, 150, 243)
-
-    def initial_state(self, rng: random.Random, now: datetime) -> TasksState:
-        return seed_state(rng, now)
-
-    def vocabulary(self) -> tuple[CheckerSpec, ...]:
-        return CHECKERS
-
-    def entity_kinds(self) -> tuple[EntityKind, ...]:
-        return ENTITIES
-
-    def register(self) -> None:
-        for screen in (
-            screens_browse.main,
-            screens_browse.filters,
-            screens_browse.search,
-            screens_browse.menu,
-            screens_browse.settings,
-            screens_lists.lists,
-            screens_lists.list_name,
-            screens_lists.delete_list,
-            screens_editor.edit,
-            screens_editor.due_picker,
-            screens_dialogs.priority,
-            screens_dialogs.list_choice,
-            screens_dialogs.sort,
-            screens_dialogs.delete,
-        ):
-            screen(self)
+    SCREENS = (
+        screens_browse.main,
+        screens_browse.filters,
+        screens_browse.search,
+        screens_browse.menu,
+        screens_browse.settings,
+        screens_lists.lists,
+        screens_lists.list_name,
+        screens_lists.delete_list,
+        screens_editor.edit,
+        screens_editor.due_picker,
+        screens_dialogs.priority,
+        screens_dialogs.list_choice,
+        screens_dialogs.sort,
+        screens_dialogs.delete,
+    )
+    seed_state = seed_state
+    CHECKERS = CHECKERS
+    ENTITIES = ENTITIES

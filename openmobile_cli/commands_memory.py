@@ -9,28 +9,13 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, err_console, fail, print_table
+from openmobile_cli.context import console, ctx_of, fail, print_table, require_run, run_store
 from openmobile_cli.summaries import report
 from openmobile_core.config import Settings
 from openmobile_core.errors import OpenMobileError
 from openmobile_core.store.runs import RunRepo
 
 memory_app = typer.Typer(help="The global environment memory: unique screens, graph, functionalities, index.")
-
-
-def _store(settings: Settings):
-    from tasks.runtime import store_for
-
-    return store_for(settings.data_dir)
-
-
-def _require_run(settings: Settings, run: str | None) -> str:
-    runs = RunRepo(_store(settings))
-    run = run or runs.latest_run()
-    if run is None or runs.get_run(run) is None:
-        err_console.print(f"[red]error:[/red] no run {run!r} in {settings.data_dir}; explore it first")
-        raise typer.Exit(2)
-    return run
 
 
 def run_memory(
@@ -60,7 +45,7 @@ def run_memory(
 
 def quality_rows(settings: Settings, run: str) -> list[dict]:
     by_app: dict[str, dict] = {}
-    for m in RunRepo(_store(settings)).metrics(run, stage="memory"):
+    for m in RunRepo(run_store(settings)).metrics(run, stage="memory"):
         by_app.setdefault(m["app"], {"app": m["app"]})[m["name"]] = m["value"]
     return [by_app[a] for a in sorted(by_app)]
 
@@ -106,7 +91,7 @@ def memory(
     if ctx.invoked_subcommand is not None:
         return
     settings = ctx_of(ctx).settings()
-    run = _require_run(settings, run)
+    run = require_run(settings, run)
     wanted = [a.strip() for a in apps.split(",") if a.strip()] if apps else None
     summary = run_memory(settings, run, wanted, ctx_of(ctx).explicit_seed(), reannotate)
     print_quality(quality_rows(settings, run), run)
@@ -121,7 +106,7 @@ def memory_report(
 ) -> None:
     """Dedup quality per app: clusters against true states, purity, adjusted Rand index."""
     settings = ctx_of(ctx).settings()
-    run = _require_run(settings, run)
+    run = require_run(settings, run)
     rows = quality_rows(settings, run)
     if as_json:
         typer.echo(json.dumps(rows))
@@ -142,8 +127,8 @@ def memory_graph(
     from openmobile_core.memory.build import write_app_graphml
 
     settings = ctx_of(ctx).settings()
-    run = _require_run(settings, run)
-    path = write_app_graphml(_store(settings), run, app, out)
+    run = require_run(settings, run)
+    path = write_app_graphml(run_store(settings), run, app, out)
     console.print(f"wrote {path}")
 
 
@@ -157,7 +142,7 @@ def memory_show(
     from openmobile_core.memory.stage import screen_context
 
     settings = ctx_of(ctx).settings()
-    c = screen_context(_store(settings), screen_id, settings.memory)
+    c = screen_context(run_store(settings), screen_id, settings.memory)
 
     def producer(p) -> dict | None:
         if p is None:

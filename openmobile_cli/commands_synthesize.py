@@ -9,12 +9,11 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from openmobile_cli.context import console, ctx_of, err_console, fail, print_table
+from openmobile_cli.context import console, ctx_of, fail, print_table, require_run, run_store
 from openmobile_cli.summaries import report
 from openmobile_core.config import Settings
 from openmobile_core.errors import OpenMobileError
 from openmobile_core.store.records.tasks import TaskRecord
-from openmobile_core.store.runs import RunRepo
 from openmobile_core.store.tasks import TaskRepo
 
 
@@ -33,25 +32,10 @@ class Strategy(StrEnum):
 tasks_app = typer.Typer(help="Synthesized tasks: list and compare strategies, or show one task whole.")
 
 
-def _store(settings: Settings):
-    from tasks.runtime import store_for
-
-    return store_for(settings.data_dir)
-
-
-def _require_run(settings: Settings, run: str | None) -> str:
-    runs = RunRepo(_store(settings))
-    run = run or runs.latest_run()
-    if run is None or runs.get_run(run) is None:
-        err_console.print(f"[red]error:[/red] no run {run!r} in {settings.data_dir}; explore it first")
-        raise typer.Exit(2)
-    return run
-
-
 def synthesis_rows(settings: Settings, run: str) -> list[dict[str, Any]]:
     """Per app and strategy: tasks generated, accepted, and the two best accepted instructions."""
     by: dict[tuple[str, str], list[TaskRecord]] = {}
-    for t in TaskRepo(_store(settings)).tasks(run):
+    for t in TaskRepo(run_store(settings)).tasks(run):
         by.setdefault((t.app, t.strategy), []).append(t)
     rows = []
     for (app, strategy), tasks in sorted(by.items()):
@@ -160,8 +144,8 @@ def tasks_list(
     if ctx.invoked_subcommand is not None:
         return
     settings = ctx_of(ctx).settings()
-    run = _require_run(settings, run)
-    repo = TaskRepo(_store(settings))
+    run = require_run(settings, run)
+    repo = TaskRepo(run_store(settings))
     if app is not None and app not in repo.apps(run):
         raise fail(
             f"run {run!r} has no tasks for app {app!r}; apps with tasks: {', '.join(repo.apps(run)) or 'none'}",
@@ -215,7 +199,7 @@ def tasks_show(
     from openmobile_core.store.memory import MemoryRepo
 
     settings = ctx_of(ctx).settings()
-    store = _store(settings)
+    store = run_store(settings)
     task = TaskRepo(store).task(task_id)
     if task is None:
         raise fail(f"no task {task_id!r} in {settings.data_dir}", 2)
@@ -273,7 +257,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Synthesize tasks from a run's memory: generate, give goals, score, filter (one shard per app)."""
         settings = ctx_of(ctx).settings()
-        run = _require_run(settings, run)
+        run = require_run(settings, run)
         wanted = [a.strip() for a in apps.split(",") if a.strip()] if apps else None
         summary = run_synthesize(
             settings,

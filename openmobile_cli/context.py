@@ -18,6 +18,7 @@ from rich.table import Table
 from openmobile_core.config import Settings, load_config
 from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.store import Store
+from openmobile_core.store.runs import RunRepo
 
 console = Console()
 err_console = Console(stderr=True)
@@ -67,6 +68,23 @@ def open_store(ctx: typer.Context) -> Iterator[Store]:
     """The store of the effective settings' data directory, open for the ``with`` block."""
     with Store(ctx_of(ctx).settings().data_dir) as store:
         yield store
+
+
+def run_store(settings: Settings):
+    """The shared store of ``settings``' data directory (the one the flows write)."""
+    from tasks.runtime import store_for  # imported late: the CLI starts without the flow machinery
+
+    return store_for(settings.data_dir)
+
+
+def require_run(settings: Settings, run: str | None) -> str:
+    """``run``, or the latest run when None; exit 2 with a message when there is no such run."""
+    runs = RunRepo(run_store(settings))
+    run = run or runs.latest_run()
+    if run is None or runs.get_run(run) is None:
+        err_console.print(f"[red]error:[/red] no run {run!r} in {settings.data_dir}; explore it first")
+        raise typer.Exit(2)
+    return run
 
 
 def fail(exc: OpenMobileError | str, code: int = 1) -> typer.Exit:

@@ -38,6 +38,11 @@ class RecipeCtx:
     def pick(self, items: Sequence[T]) -> T:
         return items[self.rng.randrange(len(items))]
 
+    def maybe_pick(self, items: Sequence[T]) -> T | None:
+        """A random item of ``items``, or None (drawing nothing) when there is none: a recipe whose
+        intent needs an entity returns None then."""
+        return self.pick(items) if items else None
+
     def sample(self, items: Sequence[T], k: int) -> list[T]:
         return self.rng.sample(list(items), min(k, len(items)))
 

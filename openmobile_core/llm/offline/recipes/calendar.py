@@ -51,10 +51,9 @@ def create(c: RecipeCtx) -> Draft | None:
 
 @recipe("calendar.delete", "delete", "remove", "event")
 def delete(c: RecipeCtx) -> Draft | None:
-    titles = _titles(c)
-    if not titles:
+    title = c.maybe_pick(_titles(c))
+    if title is None:
         return None
-    title = c.pick(titles)
     return Draft(
         f"The {q(title)} event was cancelled; remove it from my calendar.",
         f"{title} is on the calendar.",
@@ -64,10 +63,9 @@ def delete(c: RecipeCtx) -> Draft | None:
 
 @recipe("calendar.move", "edit", "date", "time", "reschedule", "event")
 def move(c: RecipeCtx) -> Draft | None:
-    titles = _titles(c)
-    if not titles:
+    title = c.maybe_pick(_titles(c))
+    if title is None:
         return None
-    title = c.pick(titles)
     ev = next(e for e in c.state.events if e.title == title)
     day = ev.day + timedelta(days=c.rng.randrange(1, 8))
     hour = c.pick([h for h in (8, 11, 13, 15, 17) if h * 60 != ev.start])
@@ -80,10 +78,9 @@ def move(c: RecipeCtx) -> Draft | None:
 
 @recipe("calendar.recurring", "repeat", "reminder", "recurring", "event")
 def recurring(c: RecipeCtx) -> Draft | None:
-    titles = _titles(c)
-    if not titles:
+    title = c.maybe_pick(_titles(c))
+    if title is None:
         return None
-    title = c.pick(titles)
     ev = next(e for e in c.state.events if e.title == title)
     repeat = c.pick([r for r in ("weekly", "monthly") if r != ev.repeat])
     reminder = c.pick([m for m in (30, 60, 1440) if m != ev.reminder])
@@ -96,10 +93,9 @@ def recurring(c: RecipeCtx) -> Draft | None:
 
 @recipe("calendar.details", "description", "location", "note", "event")
 def details(c: RecipeCtx) -> Draft | None:
-    titles = _titles(c)
-    if not titles:
+    title = c.maybe_pick(_titles(c))
+    if title is None:
         return None
-    title = c.pick(titles)
     note = c.pick(_NOTES)
     place = c.pick(["Conference room 2", "Home office", "City library", "Cafe Aroma"])
     return Draft(
@@ -132,10 +128,9 @@ def default_reminder(c: RecipeCtx) -> Draft | None:
 
 @recipe("calendar.ask_count", "day", "events", "agenda", "month", "week")
 def ask_count(c: RecipeCtx) -> Draft | None:
-    days = sorted({e.day for e in c.state.events if e.day >= c.today})
-    if not days:
+    day = c.maybe_pick(sorted({e.day for e in c.state.events if e.day >= c.today}))
+    if day is None:
         return None
-    day = c.pick(days)
     n = len(events_on(c.state, day))
     return Draft(
         f"How many events do I have on {nice_day(day)}? Answer with a single number.",
@@ -147,10 +142,9 @@ def ask_count(c: RecipeCtx) -> Draft | None:
 
 @recipe("calendar.ask_time", "event", "time", "detail", "start")
 def ask_time(c: RecipeCtx) -> Draft | None:
-    titles = _titles(c)
-    if not titles:
+    title = c.maybe_pick(_titles(c))
+    if title is None:
         return None
-    title = c.pick(titles)
     ev = next(e for e in c.state.events if e.title == title)
     return Draft(
         f"On which date and at what time does {q(title)} start? Answer like 'March 3, 2026, 9:00 AM'.",

@@ -51,10 +51,9 @@ def silence_alarm(c: RecipeCtx) -> Draft | None:
     def alone(a) -> bool:  # the checker reads every alarm at that time
         return sum((b.hour, b.minute) == (a.hour, a.minute) for b in c.state.alarms) == 1
 
-    on = [a for a in c.state.alarms if a.enabled and alone(a)]
-    if not on:
+    a = c.maybe_pick([a for a in c.state.alarms if a.enabled and alone(a)])
+    if a is None:
         return None
-    a = c.pick(on)
     checks = [("alarm_disabled", (a.hour, a.minute))]
     if a.vibrate:
         checks.append(("alarm_vibrate_is", (a.hour, a.minute, False)))

@@ -107,10 +107,9 @@ def display(c: RecipeCtx) -> Draft | None:
 
 @recipe("contacts.ask_phone", "phone", "number", "call", "detail")
 def ask_phone(c: RecipeCtx) -> Draft | None:
-    people = [x for x in c.state.contacts if x.phone and full_name(x)]
-    if not people:
+    x = c.maybe_pick([x for x in c.state.contacts if x.phone and full_name(x)])
+    if x is None:
         return None
-    x = c.pick(people)
     return Draft(
         f"What is {q(full_name(x))}'s phone number in Contacts? Answer with the number only.",
         "A contact's detail page shows the number.",

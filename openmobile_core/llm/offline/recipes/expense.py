@@ -37,10 +37,9 @@ def add(c: RecipeCtx) -> Draft | None:
 
 @recipe("expense.delete", "delete", "remove", "expense")
 def delete(c: RecipeCtx) -> Draft | None:
-    items = _unique(c)
-    if not items:
+    e = c.maybe_pick(_unique(c))
+    if e is None:
         return None
-    e = c.pick(items)
     return Draft(
         f"Delete the {q(e.name)} expense; it was entered by mistake.",
         f"{e.name} is in the expense list.",
@@ -50,10 +49,9 @@ def delete(c: RecipeCtx) -> Draft | None:
 
 @recipe("expense.fix_amount", "edit", "amount", "expense")
 def fix_amount(c: RecipeCtx) -> Draft | None:
-    items = _unique(c)
-    if not items:
+    e = c.maybe_pick(_unique(c))
+    if e is None:
         return None
-    e = c.pick(items)
     amount = round(e.cents / 100 + c.pick([1.25, 3.5, 10.0, -0.5]), 2)
     if amount <= 0:
         return None
@@ -66,10 +64,9 @@ def fix_amount(c: RecipeCtx) -> Draft | None:
 
 @recipe("expense.recategorize", "category", "edit", "expense")
 def recategorize(c: RecipeCtx) -> Draft | None:
-    items = _unique(c)
-    if not items:
+    e = c.maybe_pick(_unique(c))
+    if e is None:
         return None
-    e = c.pick(items)
     cat = c.pick([x for x in CATEGORIES if x != e.category])
     return Draft(
         f"File the {q(e.name)} expense under {q(cat)} instead of {q(e.category)}.",
@@ -80,10 +77,9 @@ def recategorize(c: RecipeCtx) -> Draft | None:
 
 @recipe("expense.redate", "date", "edit", "day")
 def redate(c: RecipeCtx) -> Draft | None:
-    items = _unique(c)
-    if not items:
+    e = c.maybe_pick(_unique(c))
+    if e is None:
         return None
-    e = c.pick(items)
     day = e.day - timedelta(days=c.rng.randrange(1, 6))
     return Draft(
         f"Change the date of {q(e.name)} to {nice_day(day)}, the day I really paid it.",
@@ -114,10 +110,9 @@ def reminder(c: RecipeCtx) -> Draft | None:
 
 @recipe("expense.ask_total", "total", "category", "statistics", "summary")
 def ask_total(c: RecipeCtx) -> Draft | None:
-    cats = sorted({e.category for e in c.state.expenses})
-    if not cats:
+    cat = c.maybe_pick(sorted({e.category for e in c.state.expenses}))
+    if cat is None:
         return None
-    cat = c.pick(cats)
     total = sum(e.cents for e in c.state.expenses if e.category == cat)
     return Draft(
         f"How much have I spent in total on {q(cat)} according to the Expense app? Answer with the amount only.",

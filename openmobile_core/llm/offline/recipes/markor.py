@@ -128,10 +128,9 @@ def ask_count(c: RecipeCtx) -> Draft | None:
 
 @recipe("markor.ask_first_line", "document", "view", "content", "read")
 def ask_first_line(c: RecipeCtx) -> Draft | None:
-    files = [f for f in _files(c) if f.content.strip()]
-    if not files:
+    f = c.maybe_pick([f for f in _files(c) if f.content.strip()])
+    if f is None:
         return None
-    f = c.pick(files)
     first = next(ln for ln in f.content.splitlines() if ln.strip()).strip()
     return Draft(
         f"What does the first line of {q(f.path)} say? Answer with the line's text only.",

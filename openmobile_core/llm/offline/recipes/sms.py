@@ -27,10 +27,9 @@ def _named_threads(c: RecipeCtx) -> list:
 
 @recipe("sms.send", "send", "message", "compose", "text", "new conversation")
 def send(c: RecipeCtx) -> Draft | None:
-    names = [x.name for x in c.state.contacts] + [t.name for t in _named_threads(c)]
-    if not names:
+    who = c.maybe_pick([x.name for x in c.state.contacts] + [t.name for t in _named_threads(c)])
+    if who is None:
         return None
-    who = c.pick(names)
     text = c.pick(_TEXTS)
     return Draft(
         f"Text {q(who)}: {q(text)}.",
@@ -41,10 +40,9 @@ def send(c: RecipeCtx) -> Draft | None:
 
 @recipe("sms.block", "block", "spam", "number")
 def block(c: RecipeCtx) -> Draft | None:
-    threads = [t for t in _named_threads(c) if not is_blocked(c.state, t.number)]
-    if not threads:
+    t = c.maybe_pick([t for t in _named_threads(c) if not is_blocked(c.state, t.number)])
+    if t is None:
         return None
-    t = c.pick(threads)
     return Draft(
         f"Block {q(t.name)} so their messages stop reaching me.",
         "Conversations can block their number.",
@@ -66,10 +64,9 @@ def unblock(c: RecipeCtx) -> Draft | None:
 
 @recipe("sms.archive", "archive", "conversation", "inbox")
 def archive(c: RecipeCtx) -> Draft | None:
-    threads = [t for t in _named_threads(c) if not t.archived]
-    if not threads:
+    t = c.maybe_pick([t for t in _named_threads(c) if not t.archived])
+    if t is None:
         return None
-    t = c.pick(threads)
     return Draft(
         f"Archive my conversation with {q(t.name)} to clear it out of the inbox.",
         "Conversations can be archived.",
@@ -79,10 +76,9 @@ def archive(c: RecipeCtx) -> Draft | None:
 
 @recipe("sms.delete", "delete", "conversation", "remove")
 def delete(c: RecipeCtx) -> Draft | None:
-    threads = _named_threads(c)
-    if not threads:
+    t = c.maybe_pick(_named_threads(c))
+    if t is None:
         return None
-    t = c.pick(threads)
     return Draft(
         f"Delete the whole conversation with {q(t.name)}.",
         "Conversations can be deleted.",
@@ -116,10 +112,9 @@ def sending(c: RecipeCtx) -> Draft | None:
 
 @recipe("sms.mark_read", "unread", "read", "conversation")
 def mark_read(c: RecipeCtx) -> Draft | None:
-    threads = [t for t in _named_threads(c) if t.unread]
-    if not threads:
+    t = c.maybe_pick([t for t in _named_threads(c) if t.unread])
+    if t is None:
         return None
-    t = c.pick(threads)
     return Draft(
         f"Open and read the unread conversation with {q(t.name)} so it no longer shows as unread.",
         "Unread conversations are bold in the list.",
@@ -129,10 +124,9 @@ def mark_read(c: RecipeCtx) -> Draft | None:
 
 @recipe("sms.ask_last", "conversation", "message", "thread", "read")
 def ask_last(c: RecipeCtx) -> Draft | None:
-    threads = [t for t in _named_threads(c) if any(not m.outgoing for m in t.messages)]
-    if not threads:
+    t = c.maybe_pick([t for t in _named_threads(c) if any(not m.outgoing for m in t.messages)])
+    if t is None:
         return None
-    t = c.pick(threads)
     last = [m for m in t.messages if not m.outgoing][-1]
     return Draft(
         f"What did {q(t.name)} last write to me? Answer with the message text only.",

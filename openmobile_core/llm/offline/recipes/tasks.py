@@ -64,10 +64,9 @@ def complete(c: RecipeCtx) -> Draft | None:
 
 @recipe("tasks.delete", "delete", "remove", "task")
 def delete(c: RecipeCtx) -> Draft | None:
-    titles = _unique(c)
-    if not titles:
+    title = c.maybe_pick(_unique(c))
+    if title is None:
         return None
-    title = c.pick(titles)
     return Draft(
         f"Delete the task {q(title)} entirely; I won't be doing it.",
         f"{title} is in the task list.",
@@ -91,10 +90,9 @@ def new_list(c: RecipeCtx) -> Draft | None:
 
 @recipe("tasks.reschedule", "due", "date", "priority", "edit")
 def reschedule(c: RecipeCtx) -> Draft | None:
-    titles = _unique(c, done=False)
-    if not titles:
+    title = c.maybe_pick(_unique(c, done=False))
+    if title is None:
         return None
-    title = c.pick(titles)
     t = next(x for x in c.state.tasks if x.title == title)
     day = c.today + timedelta(days=c.rng.randrange(2, 12))
     priority = c.pick([p for p in ("high", "medium", "low") if p != t.priority])
@@ -107,10 +105,9 @@ def reschedule(c: RecipeCtx) -> Draft | None:
 
 @recipe("tasks.delete_list", "list", "delete list", "lists")
 def delete_list(c: RecipeCtx) -> Draft | None:
-    lists = [n for n in c.state.lists if n != "Inbox"]
-    if not lists:
+    name = c.maybe_pick([n for n in c.state.lists if n != "Inbox"])
+    if name is None:
         return None
-    name = c.pick(lists)
     return Draft(
         f"Remove the {q(name)} list together with its tasks.",
         "Lists other than Inbox can be deleted.",
@@ -120,10 +117,9 @@ def delete_list(c: RecipeCtx) -> Draft | None:
 
 @recipe("tasks.describe", "description", "note", "details")
 def describe(c: RecipeCtx) -> Draft | None:
-    titles = _unique(c, done=False)
-    if not titles:
+    title = c.maybe_pick(_unique(c, done=False))
+    if title is None:
         return None
-    title = c.pick(titles)
     note = c.pick(_NOTES)
     return Draft(
         f"Add {q(note)} to the description of {q(title)}.",

@@ -11,13 +11,19 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import ClassVar, Generic, TypeVar
 
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict
 
 from openmobile_core.llm.messages import Message
 from openmobile_core.llm.structured import parse_reply
 
 In = TypeVar("In")
 Out = TypeVar("Out")
+
+
+class Reply(BaseModel):
+    """Base of a prompt's reply schema: keys a model adds beyond the schema are ignored, not errors."""
+
+    model_config = ConfigDict(extra="ignore")
 
 
 class Prompt(ABC, Generic[In, Out]):

@@ -5,11 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from openmobile_core.errors import ActionError
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt, history_block
+from openmobile_core.llm.prompts.base import Prompt, Reply, history_block
 from openmobile_core.llm.structured import OutputInvalid
 from openmobile_core.ui.actions import Action
 
@@ -40,9 +40,7 @@ class ExpertStep:
     action: Action
 
 
-class StepOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class StepOut(Reply):
     thought: str = Field(min_length=1)
     action: dict[str, Any]
 

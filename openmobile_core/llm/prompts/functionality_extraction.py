@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, RootModel, field_validator, model_validator
+from pydantic import Field, RootModel, field_validator, model_validator
 
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.base import Prompt, Reply
 from openmobile_core.ui.element import Bounds
 
 ElementType = Literal["functionality", "data"]
@@ -44,9 +44,7 @@ class ExtractedFunctionality:
     bounds: Bounds | None = None
 
 
-class ElementOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class ElementOut(Reply):
     type: ElementType
     label: str = Field(min_length=1)
     description: str = Field(min_length=1)

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict
-
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt, history_block
+from openmobile_core.llm.prompts.base import Prompt, Reply, history_block
 
 
 @dataclass(frozen=True, slots=True)
@@ -28,9 +26,7 @@ class MonitorVerdict:
     summary: str  # progress so far, handed to the expert when it takes over
 
 
-class VerdictOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class VerdictOut(Reply):
     deviated: bool  # pydantic's lax bool also takes "yes"/"no"
     reason: str
     summary: str = ""

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict
-
 from openmobile_core.llm.messages import Message, system, user
-from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.base import Prompt, Reply
 
 
 @dataclass(frozen=True, slots=True)
@@ -20,9 +18,7 @@ class Pong:
     ok: bool
 
 
-class PongOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class PongOut(Reply):
     ok: bool
 
 

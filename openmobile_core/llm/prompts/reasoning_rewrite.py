@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt, history_block
+from openmobile_core.llm.prompts.base import Prompt, Reply, history_block
 from openmobile_core.ui.actions import Action
 
 
@@ -25,9 +25,7 @@ class RewrittenThought:
     thought: str
 
 
-class ThoughtOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class ThoughtOut(Reply):
     thought: str = Field(min_length=1)
 
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.base import Prompt, Reply
 from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
 from openmobile_core.llm.prompts.task_synthesis import SynthesizedTask
 from openmobile_core.ui.element import Bounds
@@ -31,9 +31,7 @@ class ReverseInput:
     seed: int | None = None  # the episode seed of the session that recorded the transition
 
 
-class ReverseOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class ReverseOut(Reply):
     low_level: str = Field(min_length=4)
     reasoning: str = ""
     task: str = Field(min_length=8)

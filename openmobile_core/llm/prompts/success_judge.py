@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict
-
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt, history_block
+from openmobile_core.llm.prompts.base import Prompt, Reply, history_block
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,9 +27,7 @@ class Judgement:
     reason: str
 
 
-class JudgementOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class JudgementOut(Reply):
     success: bool
     reason: str = ""
 

@@ -7,10 +7,10 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from openmobile_core.llm.messages import Message, system, user
-from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.base import Prompt, Reply
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,16 +41,12 @@ class ProposedGoal:
     reason: str = ""
 
 
-class CheckOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class CheckOut(Reply):
     name: str = Field(min_length=1)
     args: list[Any] | dict[str, Any] = Field(default_factory=list)
 
 
-class GoalOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class GoalOut(Reply):
     checks: list[CheckOut] = Field(default_factory=list)
     answer: str | int | float | None = None
     unverifiable: bool = False

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from openmobile_core.llm.messages import Message, system, user
-from openmobile_core.llm.prompts.base import Prompt, numbered
+from openmobile_core.llm.prompts.base import Prompt, Reply, numbered
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,9 +34,7 @@ class TaskScores:
         return self.complexity + self.clarity + self.reasonableness
 
 
-class ScoresOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class ScoresOut(Reply):
     complexity: int = Field(ge=1, le=5)
     clarity: int = Field(ge=1, le=5)
     reasonableness: int = Field(ge=1, le=5)

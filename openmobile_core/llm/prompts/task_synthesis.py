@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, RootModel, model_validator
+from pydantic import Field, RootModel, model_validator
 
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.base import Prompt, Reply
 from openmobile_core.llm.prompts.functionality_extraction import ExtractedFunctionality
 from openmobile_core.store.records.tasks import Goal
 
@@ -45,9 +45,7 @@ class SynthesizedTask:
     goal: Goal | None = None  # filled by the offline generator; a model's reply leaves it to the goal role
 
 
-class TaskOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class TaskOut(Reply):
     reasoning: str = ""
     task: str = Field(min_length=8)
 

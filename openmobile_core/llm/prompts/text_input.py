@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from openmobile_core.llm.messages import ImagePart, Message, system, user
-from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.base import Prompt, Reply
 from openmobile_core.ui.element import UIElement
 
 
@@ -58,9 +58,7 @@ class TextValue:
     text: str
 
 
-class TextOut(BaseModel):
-    model_config = ConfigDict(extra="ignore")
-
+class TextOut(Reply):
     text: str = Field(min_length=1, max_length=500)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 from openmobile_core.errors import ModelOutputError, OpenMobileError, is_transient
 from openmobile_core.llm.client import ModelClient
@@ -27,19 +27,9 @@ from openmobile_core.synthesis.context import SourceContext
 BATCH = 16  # sources whose screenshots are in memory at once
 
 
-class GoalResolver(Protocol):
-    """``openmobile_core.synthesis.goals.resolve_goal``: a task's goal and who produced it."""
-
-    def __call__(
-        self,
-        client: ModelClient,
-        task: SynthesizedTask,
-        *,
-        app: str,
-        app_label: str,
-        seed: int | None,
-        verifiable: bool,
-    ) -> tuple[Goal, Producer | None]: ...
+# ``openmobile_core.synthesis.goals.resolve_goal`` (or a test double with its signature): a task's
+# goal and who produced it. Injected so the stage runs without the simulator's goal vocabulary.
+GoalResolver = Callable[..., tuple[Goal, Producer | None]]
 
 
 @dataclass(frozen=True, slots=True)

@@ -174,3 +174,30 @@ def test_expert_context_carries_the_monitor_analysis_and_rejects_invalid_actions
 def test_image_parts_hash_their_bytes():
     assert ImagePart(b"a").sha256 != ImagePart(b"b").sha256
     assert "sha256" in repr(ImagePart(b"a")) and "b'a'" not in repr(ImagePart(b"a"))
+
+
+def test_a_prompt_declares_its_identity_and_a_bad_one_fails_at_class_creation():
+    from pydantic import BaseModel
+
+    from openmobile_core.llm.prompts.base import Prompt
+
+    class Out(BaseModel):
+        x: int
+
+    class Good(Prompt[str, int], id="probe", version="2", role="judge", schema=Out):
+        def format_input(self, inputs: str) -> list:
+            return []
+
+        def format_output(self, parsed: BaseModel, inputs: str) -> int:
+            return 0
+
+    assert (Good.id, Good.version, Good.role, Good.schema) == ("probe", "2", "judge", Out)
+    with pytest.raises(TypeError, match="unknown role 'oracle'"):
+
+        class BadRole(Prompt[str, int], id="probe", version="1", role="oracle", schema=Out):
+            pass
+
+    with pytest.raises(TypeError, match="lacks version"):
+
+        class NoVersion(Prompt[str, int], id="probe", role="judge", schema=Out):
+            pass

@@ -13,6 +13,7 @@ from typing import ClassVar, Generic, TypeVar
 
 from pydantic import BaseModel, ConfigDict
 
+from openmobile_core.config import ROLES
 from openmobile_core.llm.messages import Message
 from openmobile_core.llm.structured import parse_reply
 
@@ -33,6 +34,35 @@ class Prompt(ABC, Generic[In, Out]):
     version: ClassVar[str]
     role: ClassVar[str]  # the role that runs it unless the caller names another
     schema: ClassVar[type[BaseModel]]
+
+    def __init_subclass__(
+        cls,
+        *,
+        id: str | None = None,
+        version: str | None = None,
+        role: str | None = None,
+        schema: type[BaseModel] | None = None,
+        **kwargs: object,
+    ) -> None:
+        """A prompt declares who it is in its class line, checked once here:
+        ``class MonitorPrompt(Prompt[MonitorInput, MonitorVerdict], id="monitor", version="1",
+        role="monitor", schema=VerdictOut)``."""
+        super().__init_subclass__(**kwargs)
+        given = {"id": id, "version": version, "role": role, "schema": schema}
+        for name, value in given.items():
+            if value is not None:
+                setattr(cls, name, value)
+        if id is None:
+            return  # an intermediate base, or a prompt written with class attributes
+        missing = [name for name in ("id", "version", "role", "schema") if not getattr(cls, name, None)]
+        if missing:
+            raise TypeError(f"prompt {cls.__name__} ({id!r}) lacks {', '.join(missing)}")
+        if role not in ROLES:
+            raise TypeError(
+                f"prompt {cls.__name__} ({id!r}): unknown role {role!r}; roles are {', '.join(ROLES)}"
+            )
+        if not (isinstance(cls.schema, type) and issubclass(cls.schema, BaseModel)):
+            raise TypeError(f"prompt {cls.__name__} ({id!r}): schema must be a pydantic model class")
 
     @abstractmethod
     def format_input(self, inputs: In) -> list[Message]:

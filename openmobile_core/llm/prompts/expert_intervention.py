@@ -53,12 +53,13 @@ Answer with one JSON object only, no markdown and no extra text:
 {{"thought": "<your reasoning about the current screen, the failure and the next step>", "action": {{...one action from the list above...}}}}"""
 
 
-class ExpertInterventionPrompt(Prompt[InterventionInput, ExpertStep]):
-    id = "expert_intervention"
-    version = "1"
-    role = "expert"
-    schema = StepOut
-
+class ExpertInterventionPrompt(
+    Prompt[InterventionInput, ExpertStep],
+    id="expert_intervention",
+    version="1",
+    role="expert",
+    schema=StepOut,
+):
     def format_input(self, inputs: InterventionInput) -> list[Message]:
         text = (
             (f"App: {inputs.app_name}\n" if inputs.app_name else "")

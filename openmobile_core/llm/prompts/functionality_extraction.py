@@ -113,12 +113,13 @@ Action: {action_type}
 There is no Screen Before: the image is the screen shown when the app was launched. Please analyze the elements on this image."""
 
 
-class FunctionalityExtractionPrompt(Prompt[AnnotationInput, list[ExtractedFunctionality]]):
-    id = "functionality_extraction"
-    version = "1"
-    role = "annotator"
-    schema = ElementsOut
-
+class FunctionalityExtractionPrompt(
+    Prompt[AnnotationInput, list[ExtractedFunctionality]],
+    id="functionality_extraction",
+    version="1",
+    role="annotator",
+    schema=ElementsOut,
+):
     def format_input(self, inputs: AnnotationInput) -> list[Message]:
         if inputs.before_png is None:
             text = USER_NO_BEFORE.format(app_name=inputs.app_name, action_type=inputs.action_type)

@@ -40,12 +40,9 @@ Answer with one JSON object only, no markdown and no extra text:
 {"deviated": true or false, "reason": "<what went wrong, or why the action is fine>", "summary": "<what has been achieved so far and what remains to do>"}"""
 
 
-class MonitorPrompt(Prompt[MonitorInput, MonitorVerdict]):
-    id = "monitor"
-    version = "1"
-    role = "monitor"
-    schema = VerdictOut
-
+class MonitorPrompt(
+    Prompt[MonitorInput, MonitorVerdict], id="monitor", version="1", role="monitor", schema=VerdictOut
+):
     def format_input(self, inputs: MonitorInput) -> list[Message]:
         text = (
             f"App: {inputs.app_name}\n" if inputs.app_name else ""

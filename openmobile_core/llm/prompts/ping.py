@@ -22,12 +22,7 @@ class PongOut(Reply):
     ok: bool
 
 
-class PingPrompt(Prompt[PingInput, Pong]):
-    id = "ping"
-    version = "1"
-    role = "judge"
-    schema = PongOut
-
+class PingPrompt(Prompt[PingInput, Pong], id="ping", version="1", role="judge", schema=PongOut):
     def format_input(self, inputs: PingInput) -> list[Message]:
         text = 'Reply with exactly this JSON and nothing else: {"ok": true}'
         if inputs.nonce:

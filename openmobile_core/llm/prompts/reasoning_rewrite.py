@@ -37,12 +37,13 @@ Answer with one JSON object only, no markdown and no extra text:
 {"thought": "<the reasoning>"}"""
 
 
-class ReasoningRewritePrompt(Prompt[RewriteInput, RewrittenThought]):
-    id = "reasoning_rewrite"
-    version = "1"
-    role = "rewriter"
-    schema = ThoughtOut
-
+class ReasoningRewritePrompt(
+    Prompt[RewriteInput, RewrittenThought],
+    id="reasoning_rewrite",
+    version="1",
+    role="rewriter",
+    schema=ThoughtOut,
+):
     def format_input(self, inputs: RewriteInput) -> list[Message]:
         text = (
             f"Task instruction: {inputs.instruction}\n\n"

@@ -51,12 +51,13 @@ def _elements(elements: tuple[ExtractedFunctionality, ...]) -> str:
     return "\n".join(lines) if lines else "  (none)"
 
 
-class ReverseSynthesisPrompt(Prompt[ReverseInput, list[SynthesizedTask]]):
-    id = "reverse_synthesis"
-    version = "1"
-    role = "generator"
-    schema = ReverseOut
-
+class ReverseSynthesisPrompt(
+    Prompt[ReverseInput, list[SynthesizedTask]],
+    id="reverse_synthesis",
+    version="1",
+    role="generator",
+    schema=ReverseOut,
+):
     def format_input(self, inputs: ReverseInput) -> list[Message]:
         target = f" on '{inputs.target_label}'" if inputs.target_label else ""
         text = (

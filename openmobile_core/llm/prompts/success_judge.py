@@ -40,12 +40,9 @@ Answer with one JSON object only, no markdown and no extra text:
 {"success": true or false, "reason": "<the evidence for your verdict>"}"""
 
 
-class SuccessJudgePrompt(Prompt[JudgeInput, Judgement]):
-    id = "success_judge"
-    version = "1"
-    role = "judge"
-    schema = JudgementOut
-
+class SuccessJudgePrompt(
+    Prompt[JudgeInput, Judgement], id="success_judge", version="1", role="judge", schema=JudgementOut
+):
     def format_input(self, inputs: JudgeInput) -> list[Message]:
         text = (
             (f"App: {inputs.app_name}\n" if inputs.app_name else "")

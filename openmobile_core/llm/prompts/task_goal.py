@@ -95,12 +95,9 @@ def _positional(check: CheckOut, vocabulary: tuple[dict[str, Any], ...]) -> tupl
     return tuple(ordered + [v for k, v in check.args.items() if k not in names])
 
 
-class TaskGoalPrompt(Prompt[GoalInput, ProposedGoal]):
-    id = "task_goal"
-    version = "1"
-    role = "goal"
-    schema = GoalOut
-
+class TaskGoalPrompt(
+    Prompt[GoalInput, ProposedGoal], id="task_goal", version="1", role="goal", schema=GoalOut
+):
     def format_input(self, inputs: GoalInput) -> list[Message]:
         return [system(SYSTEM), user(_user_text(inputs))]
 

@@ -51,12 +51,9 @@ Answer with one JSON object only, no markdown and no extra text:
 {"complexity": <1-5>, "clarity": <1-5>, "reasonableness": <1-5>, "reason": "<one sentence>"}"""
 
 
-class TaskScoringPrompt(Prompt[ScoringInput, TaskScores]):
-    id = "task_scoring"
-    version = "1"
-    role = "judge"
-    schema = ScoresOut
-
+class TaskScoringPrompt(
+    Prompt[ScoringInput, TaskScores], id="task_scoring", version="1", role="judge", schema=ScoresOut
+):
     def format_input(self, inputs: ScoringInput) -> list[Message]:
         text = f"App: {inputs.app_name}\nInstruction: {inputs.task}"
         if inputs.functionalities:

@@ -189,12 +189,13 @@ def _user_text(inputs: SynthesisInput) -> str:
     return "\n".join(parts)
 
 
-class TaskSynthesisPrompt(Prompt[SynthesisInput, list[SynthesizedTask]]):
-    id = "task_synthesis"
-    version = "1"
-    role = "generator"
-    schema = TasksOut
-
+class TaskSynthesisPrompt(
+    Prompt[SynthesisInput, list[SynthesizedTask]],
+    id="task_synthesis",
+    version="1",
+    role="generator",
+    schema=TasksOut,
+):
     def format_input(self, inputs: SynthesisInput) -> list[Message]:
         images = [ImagePart(inputs.current.png)]
         images += [ImagePart(s.png) for s in inputs.preceding]

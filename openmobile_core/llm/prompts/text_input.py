@@ -68,12 +68,9 @@ Answer with one JSON object only, no markdown and no extra text:
 {"text": "<the value to type>"}"""
 
 
-class TextInputPrompt(Prompt[TextInputRequest, TextValue]):
-    id = "text_input"
-    version = "1"
-    role = "text_input"
-    schema = TextOut
-
+class TextInputPrompt(
+    Prompt[TextInputRequest, TextValue], id="text_input", version="1", role="text_input", schema=TextOut
+):
     def format_input(self, inputs: TextInputRequest) -> list[Message]:
         lines = [f"App: {inputs.app_name}"]
         if inputs.screen_title:

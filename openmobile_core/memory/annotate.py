@@ -22,7 +22,7 @@ from openmobile_core.errors import HierarchyParseError, OpenMobileError, is_tran
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.llm.prompts.functionality_extraction import FUNCTIONALITY_EXTRACTION, AnnotationInput
 from openmobile_core.store.db import Store
-from openmobile_core.store.memory import FunctionalityWrite, MemoryRepo
+from openmobile_core.store.memory import FunctionalityWrite, MemoryRepo, needs_annotation
 from openmobile_core.store.records.memory import ScreenRecord, TransitionRecord
 from openmobile_core.ui.hierarchy import parse_bounds, parse_hierarchy
 
@@ -119,7 +119,7 @@ def annotate_app(
     repo = MemoryRepo(store)
     producer = client.producer(FUNCTIONALITY_EXTRACTION)
     screens = repo.screens(run_id, app)
-    todo = screens if reannotate else repo.screens_to_annotate(run_id, app, producer)
+    todo = screens if reannotate else [s for s in screens if needs_annotation(s, producer)]
     failed: list[AnnotationFailure] = []
     if not retry_permanent:
         # Still failed (the shard is not complete), but not paid for again until the next run.

@@ -74,6 +74,15 @@ _FUNC_COLS = (
 _N_PRODUCER = len(PRODUCER_COLUMNS)
 
 
+def needs_annotation(screen: ScreenRecord, producer: Producer | None = None) -> bool:
+    """Whether ``screen`` is to be annotated: not done (pending or failed) or — given the
+    ``producer`` configured now — done by another source (another model, backend or prompt
+    version, or unknown)."""
+    return screen.annotation_status != "done" or (
+        producer is not None and not producer.same_source(screen.annotation_producer)
+    )
+
+
 def _screen(row: Sequence[Any]) -> ScreenRecord:
     return ScreenRecord(*row[:-_N_PRODUCER], annotation_producer=Producer.from_columns(*row[-_N_PRODUCER:]))
 
@@ -305,12 +314,7 @@ class MemoryRepo:
         """Screens whose annotation is not done (pending or failed) — or, given the ``producer``
         configured now, done by another source (another model, backend or prompt version, or
         unknown) — first seen first."""
-        return [
-            s
-            for s in self.screens(run_id, app)
-            if s.annotation_status != "done"
-            or (producer is not None and not producer.same_source(s.annotation_producer))
-        ]
+        return [s for s in self.screens(run_id, app) if needs_annotation(s, producer)]
 
     def replace_functionalities(
         self, run_id: str, screen: str, items: Sequence[FunctionalityWrite], producer: Producer | None = None

@@ -52,11 +52,14 @@ class ExplorationLedger:
     def replay(cls, history: Iterable[StepHistory]) -> ExplorationLedger:
         """The ledger after the stored steps, in the order they were taken."""
         ledger = cls()
+        parsed: dict[str, list[UIElement]] = {}  # each distinct hierarchy parsed once (no-op steps repeat it)
         for h in history:
             if h.target_signature is not None:
                 key = h.target_signature
             else:
-                key = pseudo_key(h.action_type, parse_hierarchy(h.from_hierarchy), h.from_package)
+                if h.from_hierarchy not in parsed:
+                    parsed[h.from_hierarchy] = parse_hierarchy(h.from_hierarchy)
+                key = pseudo_key(h.action_type, parsed[h.from_hierarchy], h.from_package)
             ledger.record(
                 key, is_element=h.target_signature is not None, changed=h.changed, left_app=h.left_app
             )

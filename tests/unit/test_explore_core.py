@@ -303,3 +303,20 @@ def test_killed_and_resumed_shard_equals_an_uninterrupted_one(tmp_path, policy):
         assert (
             resumed.cursor().execute("SELECT * FROM blacklist ORDER BY id").fetchall() == expected_blacklist
         )
+
+
+def test_ledger_replay_of_stored_steps_equals_the_live_ledger(data_dir):
+    """A resumed shard's ledger (replayed from the store) is the one the live walk built."""
+    with Store(data_dir) as store:
+        repo = ExplorationRepo(store)
+        live = ExplorationLedger()
+        for index in range(3):
+            spec = SessionSpec("r1", SETTINGS, index, 15, run_seed=3)
+            record, _ = run_session(
+                SimDevice("sim-0", seed=index), spec, RandomWalk(ExploreConfig()), live, TEXT, store.blobs
+            )
+            repo.write_session(record)
+        replayed = ExplorationLedger.replay(repo.step_history("r1", SETTINGS))
+        assert sum(live.tried.values()) == 45
+        assert any("@" in key for key in live.tried)  # scroll/back moves were replayed by screen key
+        assert replayed.tried == live.tried and replayed.blacklist == live.blacklist

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import random
-from collections.abc import Callable
 from dataclasses import dataclass
 
 from openmobile_core.device.base import Device
@@ -63,8 +62,6 @@ def run_session(
     blobs: BlobStore,
     *,
     stable_timeout: float = 5.0,
-    policy_name: str | None = None,
-    on_step: Callable[[int], None] | None = None,
 ) -> tuple[SessionRecord, SessionStats]:
     """Explore one session and return its rows (nothing is written to the database here; blobs are
     content-addressed, so a session that dies leaves at most unreferenced blobs)."""
@@ -155,8 +152,6 @@ def run_session(
             after = observe(device, stable_timeout)
             after_id = add_obs(after)
         obs, current_id = after, after_id
-        if on_step is not None:
-            on_step(step)
     session_row = SessionRow(
         id=sid,
         run_id=spec.run_id,
@@ -164,7 +159,7 @@ def run_session(
         app=spec.app,
         session_index=spec.index,
         seed=spec.seed,
-        policy=policy_name or policy.name,
+        policy=policy.name,
         device_serial=device.serial,
         steps=spec.steps,
         left_app_count=left_count,

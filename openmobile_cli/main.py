@@ -77,8 +77,8 @@ class GlobalOptionsGroup(TyperGroup):
 app = typer.Typer(
     cls=GlobalOptionsGroup,
     name="openmobile",
-    help="OpenMobile Factory: explore Android apps, build environment memory, synthesize tasks, "
-    "roll out trajectories and export training data.",
+    help="OpenMobile Factory: explore Android apps, build environment memory, synthesize tasks "
+    "(trajectory rollout and training-data export are planned).",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,

@@ -6,7 +6,7 @@ from typing import Annotated
 
 import typer
 
-from openmobile_cli.context import console, ctx_of, fail
+from openmobile_cli.context import console, ctx_of, fail, run_store
 from openmobile_cli.progress import follow
 from openmobile_cli.summaries import report
 from openmobile_core.config import Settings
@@ -14,9 +14,7 @@ from openmobile_core.errors import OpenMobileError
 
 
 def _count_sessions(settings: Settings, run: str) -> int:
-    from tasks.runtime import store_for
-
-    return store_for(settings.data_dir).count("sessions", "run_id = ?", [run])
+    return run_store(settings).count("sessions", "run_id = ?", [run])
 
 
 def register(app: typer.Typer) -> None:

@@ -9,9 +9,10 @@ from rich.table import Table
 
 from openmobile_cli.commands_memory import print_quality, quality_rows
 from openmobile_cli.commands_synthesize import print_synthesis
-from openmobile_cli.context import console, ctx_of, fail, print_table
+from openmobile_cli.context import console, ctx_of, fail, print_table, run_store
 from openmobile_cli.progress import follow
 from openmobile_cli.summaries import report
+from openmobile_core.config import ROLES, Settings
 from openmobile_core.errors import OpenMobileError
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.memory import MemoryRepo
@@ -30,14 +31,13 @@ def register(app: typer.Typer) -> None:
         (no emulator, no API key)."""
         from flows.explore import plan_explore
         from flows.pipeline import pipeline_flow
-        from tasks.runtime import store_for
 
         context = ctx_of(ctx)
         settings = context.settings(**{"devices.spec": devices, "explore.sessions_per_app": sessions})
         seed = context.explicit_seed()
         try:
             plan = plan_explore(settings, run, "all", seed)
-            store = store_for(settings.data_dir)
+            store = run_store(settings)
             console.print(
                 f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
                 f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
@@ -95,8 +95,6 @@ def register(app: typer.Typer) -> None:
             report(summaries["synthesize"], "synthesize")
 
 
-def _models(settings) -> str:
-    from openmobile_core.config import ROLES
-
+def _models(settings: Settings) -> str:
     used = {settings.models.role(r).model for r in ROLES}
     return "offline backend" if used == {"offline"} else ", ".join(sorted(used))

@@ -125,6 +125,11 @@ def normal(value: Any) -> Any:
     return " ".join(value.lower().split()) if isinstance(value, str) else value
 
 
+def same(a: str, b: str) -> bool:
+    """Whether two entity names are the same as the checkers (and ``sim.checks.entity_exists``) see it."""
+    return normal(a) == normal(b)
+
+
 def P(name: str, type: ParamType = "str", *, optional: bool = False) -> Param:
     return Param(name, type, optional=optional)
 

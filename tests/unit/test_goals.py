@@ -79,6 +79,17 @@ def test_holds_reads_a_phone_or_a_state_and_matches_check():
     assert ("Work",) in entities(CONTACTS, phone)["label"]
 
 
+def test_checkers_and_entity_exists_compare_names_alike():
+    from openmobile_core.sim.checks import entity_exists
+
+    tasks = "org.tasks"
+    phone = Phone(seed=SEED)
+    title = next(t.title for t in phone.app_state(tasks).tasks if " " in t.title)
+    spaced = "  " + "   ".join(title.upper().split()) + " "
+    assert entity_exists(tasks, "task", (spaced,), phone)
+    assert holds(tasks, "task_exists", [spaced], phone) and not holds(tasks, "task_absent", [spaced], phone)
+
+
 # -- validation ---------------------------------------------------------------------------------------
 def _goal(app: str, *checks: tuple[str, tuple], answer: str | None = None) -> Goal:
     return Goal(tuple(GoalCheck(app, n, a) for n, a in checks), answer, "invalid")

@@ -13,15 +13,11 @@ from openmobile_core.sim.apps.calendar.state import (
     Event,
     events_on,
 )
-from openmobile_core.sim.vocab import C, EntityKind, P, makes, spec, uses
-
-
-def _same(a: str, b: str) -> bool:
-    return a.strip().lower() == b.strip().lower()
+from openmobile_core.sim.vocab import C, EntityKind, P, makes, same, spec, uses
 
 
 def _named(s: CalendarState, title: str) -> list[Event]:
-    return [e for e in s.events if _same(e.title, title)]
+    return [e for e in s.events if same(e.title, title)]
 
 
 ENTITIES = (EntityKind("event", "events (title)", lambda s: [(e.title,) for e in s.events]),)
@@ -83,7 +79,7 @@ CHECKERS = (
     spec(
         "event_location_is",
         "the event's location is location",
-        lambda s, title, location: any(_same(e.location, location) for e in _named(s, title)),
+        lambda s, title, location: any(same(e.location, location) for e in _named(s, title)),
         P("title"),
         P("location"),
         entity=_EVENT,

@@ -4,11 +4,11 @@
 from __future__ import annotations
 
 from openmobile_core.sim.apps.expense.state import CATEGORIES, CURRENCIES, WEEK_STARTS, Expense, ExpenseState
-from openmobile_core.sim.vocab import C, EntityKind, P, makes, spec, uses
+from openmobile_core.sim.vocab import C, EntityKind, P, makes, same, spec, uses
 
 
 def _match(s: ExpenseState, name: str) -> list[Expense]:
-    return [e for e in s.expenses if e.name.strip().lower() == name.strip().lower()]
+    return [e for e in s.expenses if same(e.name, name)]
 
 
 def _exists(s: ExpenseState, name: str, amount: float | None = None, category: str | None = None) -> bool:

@@ -4,15 +4,11 @@
 from __future__ import annotations
 
 from openmobile_core.sim.apps.tasks.state import PRIORITIES, SORTS, Task, TasksState
-from openmobile_core.sim.vocab import C, EntityKind, P, makes, spec, uses
-
-
-def _same(a: str, b: str) -> bool:
-    return a.strip().lower() == b.strip().lower()
+from openmobile_core.sim.vocab import C, EntityKind, P, makes, same, spec, uses
 
 
 def _named(s: TasksState, title: str) -> list[Task]:
-    return [t for t in s.tasks if _same(t.title, title)]
+    return [t for t in s.tasks if same(t.title, title)]
 
 
 ENTITIES = (
@@ -64,7 +60,7 @@ CHECKERS = (
     spec(
         "task_in_list",
         "the task is in the list name",
-        lambda s, title, name: any(_same(t.list_name, name) for t in _named(s, title)),
+        lambda s, title, name: any(same(t.list_name, name) for t in _named(s, title)),
         P("title"),
         P("name"),
         entity=_TASK,
@@ -80,14 +76,14 @@ CHECKERS = (
     spec(
         "list_exists",
         "a list named name exists",
-        lambda s, name: any(_same(n, name) for n in s.lists),
+        lambda s, name: any(same(n, name) for n in s.lists),
         P("name"),
         entity=makes("list", "name"),
     ),
     spec(
         "list_absent",
         "no list is named name",
-        lambda s, name: not any(_same(n, name) for n in s.lists),
+        lambda s, name: not any(same(n, name) for n in s.lists),
         P("name"),
         entity=uses("list", "name"),
     ),

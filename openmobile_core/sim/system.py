@@ -2,26 +2,7 @@
 
 from __future__ import annotations
 
-import random
-from datetime import datetime
-
 from openmobile_core.sim.app import App, Ctx
-
-
-class SystemApp(App):
-    package = "android"
-    key = "system"
-    label = "Android System"
-    launch_screen = "crash"
-    main_activity = "com.android.server.am.AppErrorDialog"
-    templates_file = "system_templates.json"
-
-    def initial_state(self, rng: random.Random, now: datetime) -> None:
-        return None
-
-    def register(self) -> None:
-        crash(self)
-        anr(self)
 
 
 def crash(app: App) -> None:
@@ -55,3 +36,13 @@ def anr(app: App) -> None:
                 ("Close app", close, c.f("close")),
             ],
         )
+
+
+class SystemApp(App):
+    package = "android"
+    key = "system"
+    label = "Android System"
+    launch_screen = "crash"
+    main_activity = "com.android.server.am.AppErrorDialog"
+    templates_file = "system_templates.json"
+    SCREENS = (crash, anr)

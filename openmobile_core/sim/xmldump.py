@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from xml.sax.saxutils import quoteattr
 
 from openmobile_core.sim.records import Frame
@@ -38,23 +37,16 @@ def _node(view: View, index: int, package: str, depth: int, out: list[str]) -> N
     out.append(f"{pad}</node>")
 
 
-def _children(root: View) -> list[View]:
-    return root.children
-
-
 # A window root of these kinds is drawn but is no accessibility node: the window's nodes are its
 # children (a dialog's card, a popup menu). Every other root is the window's one node.
-_WINDOW_NODES: dict[ViewKind, Callable[[View], list[View]]] = {
-    "scrim": _children,
-    "popup_layer": _children,
-}
+_DRAWN_ONLY: frozenset[ViewKind] = frozenset({"scrim", "popup_layer"})
 
 
 def dump(frame: Frame) -> str:
     out = [_HEADER + '<hierarchy rotation="0">']
     for i, layer in enumerate(frame.layers):
         root = layer.root
-        nodes = _WINDOW_NODES.get(root.kind, lambda r: [r])(root)
+        nodes = root.children if root.kind in _DRAWN_ONLY else [root]
         for node in nodes:
             _node(node, i, layer.package, 1, out)
     out.append("</hierarchy>")

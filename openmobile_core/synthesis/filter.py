@@ -40,6 +40,19 @@ def rank_key(task: TaskRecord) -> tuple[int, int, str]:
     return (-task.scores.total, -task.scores.complexity, task.id)
 
 
+def screen(task: TaskRecord, config: SynthesisConfig) -> Decision | None:
+    """Steps 0–1 (no embedding needed): the task's decision, or None when it goes on to dedup."""
+    if task.goal.status == "invalid":
+        return Decision(task.id, "filtered", "invalid_goal")
+    if task.scores is None:
+        return Decision(task.id, "pending", "unscored")
+    if task.scores.clarity < config.min_clarity:
+        return Decision(task.id, "filtered", "low_clarity")
+    if task.scores.reasonableness < config.min_reasonableness:
+        return Decision(task.id, "filtered", "low_reasonableness")
+    return None
+
+
 def decide(
     tasks: Sequence[TaskRecord],
     vectors: np.ndarray,
@@ -48,22 +61,18 @@ def decide(
     earlier_vectors: np.ndarray | None = None,
 ) -> list[Decision]:
     """Status and reason for every task of one scope. ``vectors[i]`` is task ``i``'s unit-length
-    instruction embedding; ``earlier_*`` are accepted tasks of earlier runs."""
+    instruction embedding (read only for tasks ``screen`` lets through); ``earlier_*`` are accepted
+    tasks of earlier runs."""
     if len(tasks) != len(vectors):
         raise ValueError(f"{len(tasks)} tasks but {len(vectors)} vectors")
     out: dict[str, Decision] = {}
     ranked: list[int] = []
     for i, t in enumerate(tasks):
-        if t.goal.status == "invalid":
-            out[t.id] = Decision(t.id, "filtered", "invalid_goal")
-        elif t.scores is None:
-            out[t.id] = Decision(t.id, "pending", "unscored")
-        elif t.scores.clarity < config.min_clarity:
-            out[t.id] = Decision(t.id, "filtered", "low_clarity")
-        elif t.scores.reasonableness < config.min_reasonableness:
-            out[t.id] = Decision(t.id, "filtered", "low_reasonableness")
-        else:
+        early = screen(t, config)
+        if early is None:
             ranked.append(i)
+        else:
+            out[t.id] = early
     ranked.sort(key=lambda i: rank_key(tasks[i]))
     kept: list[int] = []
     for i in ranked:

@@ -33,7 +33,7 @@ from openmobile_core.store.runs import RunRepo
 from openmobile_core.store.tasks import TaskRepo
 from openmobile_core.synthesis.candidates import memory_candidates, pick, reverse_candidates
 from openmobile_core.synthesis.context import SourceContext, coupled_context, memory_context, reverse_context
-from openmobile_core.synthesis.filter import Decision, decide, load_task_file, score_histogram
+from openmobile_core.synthesis.filter import Decision, decide, load_task_file, score_histogram, screen
 from openmobile_core.synthesis.generate import GoalResolver, SourceFailure, generate_sources
 
 STAGE = "synthesize"
@@ -258,7 +258,6 @@ def filter_scope(
 ) -> list[Decision]:
     """The filter's decisions for one (run, app, strategy) scope, against the earlier runs' accepted
     tasks and the task file when configured."""
-    vectors = embedder.embed([t.instruction for t in tasks]) if tasks else np.zeros((0, 1), dtype=np.float32)
     earlier: list[TaskRecord] = []
     if tasks and config.dedup_against_runs:
         repo = TaskRepo(store)
@@ -269,7 +268,16 @@ def filter_scope(
     pairs = [(t.id, t.instruction) for t in earlier]
     if tasks and config.dedup_against_file:
         pairs += load_task_file(config.dedup_against_file)
-    earlier_vectors = embedder.embed([text for _, text in pairs]) if pairs else None
+    # One embedding per distinct text, and none for a task steps 0–1 already decide (decide never
+    # reads its row): an instruction repeated in the scope or the earlier tasks is embedded once.
+    dedup = [i for i, t in enumerate(tasks) if screen(t, config) is None]
+    texts = dict.fromkeys([tasks[i].instruction for i in dedup] + [text for _, text in pairs])
+    row = {text: n for n, text in enumerate(texts)}
+    embedded = embedder.embed(list(row)) if row else np.zeros((0, 1), dtype=np.float32)
+    vectors = np.zeros((len(tasks), embedded.shape[1]), dtype=embedded.dtype)
+    for i in dedup:
+        vectors[i] = embedded[row[tasks[i].instruction]]
+    earlier_vectors = embedded[[row[x] for _, x in pairs]] if pairs else None
     return decide(tasks, vectors, config, [i for i, _ in pairs], earlier_vectors)
 
 

@@ -219,6 +219,37 @@ def test_filter_keeps_a_reason_for_every_dropped_task():
     assert loose["t1"] == ""
 
 
+def test_filter_scope_embeds_each_distinct_text_once_and_only_what_dedup_reads(tmp_path):
+    """Tasks filtered before dedup are not embedded, an instruction repeated in the scope and the task
+    file is embedded once; the decisions are those of ``decide`` over every task's embedding."""
+    from dataclasses import replace
+
+    from openmobile_core.memory.embed import CallableEmbedder
+    from openmobile_core.synthesis.stage import filter_scope
+
+    tasks = [_task(0, total_extra=3), _task(1, clarity=3), _task(2, goal="invalid"), _task(3, total_extra=1)]
+    tasks.append(replace(_task(4), instruction="task 0"))  # the same text as t0
+    task_file = tmp_path / "tasks.txt"
+    task_file.write_text("task 3\nsomething else\n")
+    basis = {f"task {i}": i for i in range(5)} | {"something else": 5}
+    asked: list[str] = []
+
+    def fn(texts):
+        asked.extend(texts)
+        return np.eye(6, dtype=np.float32)[[basis[t] for t in texts]]
+
+    config = SynthesisConfig(dedup_against_file=str(task_file))
+    got = filter_scope(None, CallableEmbedder("eye", fn), tasks, config)  # type: ignore[arg-type]
+    assert sorted(asked) == ["something else", "task 0", "task 3"]
+    every = np.eye(6, dtype=np.float32)[[basis[t.instruction] for t in tasks]]
+    earlier = np.eye(6, dtype=np.float32)[[3, 5]]
+    assert got == decide(tasks, every, config, ["file:tasks.txt#1", "file:tasks.txt#2"], earlier)
+    assert {d.task_id: d.reason for d in got} == {
+        "t0": "", "t1": "low_clarity", "t2": "invalid_goal", "t3": "duplicate_of:file:tasks.txt#1",
+        "t4": "duplicate_of:t0",
+    }  # fmt: skip
+
+
 def test_candidates_are_seeded_capped_and_need_a_predecessor(built):
     from openmobile_core.store.memory import MemoryRepo
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import lru_cache
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
@@ -27,8 +28,11 @@ def _sim() -> ModuleType:
     return checks
 
 
+@lru_cache(maxsize=32)
 def initial_phone(seed: int | None) -> Phone:
-    """The phone a task is synthesized against and rollout starts from (``SimDevice.reset_app``)."""
+    """The phone a task is synthesized against and rollout starts from (``SimDevice.reset_app``).
+    Built once per seed and shared (every task of a seed validates against it): read it, never act
+    on it — the checks are pure predicates over its state."""
     from openmobile_core.sim.phone import Phone  # lazily, see _sim
 
     return Phone(seed=0 if seed is None else seed)

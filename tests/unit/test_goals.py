@@ -113,6 +113,17 @@ def test_invalid_goals_are_rejected_with_the_reason(checks, reason):
     assert goal.status == "invalid" and reason in goal.reason
 
 
+def test_the_untouched_phone_is_built_once_per_seed_and_validation_leaves_it_untouched():
+    from openmobile_core.synthesis.goals import initial_phone
+
+    shared = initial_phone(SEED)
+    assert initial_phone(SEED) is shared and initial_phone(SEED + 1) is not shared
+    name = _a_contact()
+    for checks in [(("contact_absent", (name,)),), (("contact_exists", (name,)),)]:
+        validate_goal(_goal(CONTACTS, *checks), app=CONTACTS, seed=SEED)
+    assert entities(CONTACTS, shared) == entities(CONTACTS, Phone(seed=SEED))
+
+
 def test_an_entity_the_goal_creates_may_be_edited_in_the_same_goal():
     goal = _goal(
         CONTACTS,

@@ -14,7 +14,7 @@ from prefect import flow
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, run_settings
-from flows.sharding import collect, open_shards, plan_shards, publish_table
+from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.memory.build import ALL_APPS
@@ -50,10 +50,6 @@ def memory_targets(settings: Settings, run: str, apps: list[str] | None) -> list
     return list(apps or explored)
 
 
-def _rebuild(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> dict[str, Any]:
-    return asked  # any change is honoured by running the shard again
-
-
 @flow(name="memory", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
 def memory_flow(
     run: str,
@@ -79,7 +75,7 @@ def memory_flow(
         app: memory_params(settings, sum(seen.values()) if app == ALL_APPS else seen.get(app, 0))
         for app in targets
     }
-    plan = plan_shards(runs, run, STAGE, asked, _rebuild, redo=reannotate)
+    plan = plan_shards(runs, run, STAGE, asked, honour_asked, redo=reannotate)
     open_shards(runs, plan)
     print(
         f"memory run {run}: {len(targets)} app(s), {len(plan.skipped)} done earlier; annotator "

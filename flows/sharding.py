@@ -18,6 +18,11 @@ from openmobile_core.store.runs import RunRepo, shard_id
 Reconcile = Callable[[str, dict[str, Any], dict[str, Any]], dict[str, Any]]
 
 
+def honour_asked(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> dict[str, Any]:
+    """The ``Reconcile`` of a stage that can honour any change by running the shard again."""
+    return asked
+
+
 @dataclass(frozen=True, slots=True)
 class ShardWork:
     app: str

@@ -14,7 +14,7 @@ from prefect import flow
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, run_settings
-from flows.sharding import collect, open_shards, plan_shards, publish_table
+from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import ROLES, Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.store.memory import MemoryRepo
@@ -78,10 +78,6 @@ def synthesize_params(settings: Settings, budget: int, functionalities: int) -> 
     }
 
 
-def _asked(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> dict[str, Any]:
-    return asked  # any change is honoured by running the shard again
-
-
 @flow(name="synthesize", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
 def synthesize_flow(
     run: str,
@@ -108,7 +104,7 @@ def synthesize_flow(
     split = split_budget(list(built), cfg.max_screens_per_app, cfg.max_screens_per_run)
     split.update(budgets or {})
     asked = {app: synthesize_params(settings, split[app], built[app]) for app in targets}
-    plan = plan_shards(runs, run, STAGE, asked, _asked)
+    plan = plan_shards(runs, run, STAGE, asked, honour_asked)
     open_shards(runs, plan)
     print(
         f"synthesize run {run}: {len(targets)} app(s), {len(plan.skipped)} done earlier; strategy "

@@ -167,8 +167,9 @@ def synthesize_app(
     picked_set = set(picked)
     scope = [t for t in repo.tasks(run_id, app, strategy) if t.source_id in picked_set]
     score_failures = score_tasks(store, client, scope, funcs, app_label, verifiable=verifiable)
-    scope = [t for t in repo.tasks(run_id, app, strategy) if t.source_id in picked_set]
-    stale = [t for t in repo.tasks(run_id, app, strategy) if t.source_id not in picked_set]
+    scored = repo.tasks(run_id, app, strategy)  # once, with the scores just written
+    scope = [t for t in scored if t.source_id in picked_set]
+    stale = [t for t in scored if t.source_id not in picked_set]
     decisions = filter_scope(store, embedder, scope, config)
     # Tasks of sources no longer picked (a smaller budget) leave the accepted set, with a reason.
     repo.apply_filter(

@@ -196,13 +196,52 @@ class SynthesisConfig(_Section):
 
 
 class RolloutConfig(_Section):
+    """Policy-switching rollout (paper §3.2, appendix "Policy-Switching Rollout Settings"; docs/rollout.md)."""
+
     strategy: Literal["expert", "self_evolution", "random_switch", "error_intervention"] = (
         "error_intervention"
     )
-    max_steps: int = Field(default=30, ge=1)
-    switch_probability: float = Field(default=0.5, ge=0, le=1)
-    min_expert_steps: int = Field(default=3, ge=1)
-    max_interventions: int = Field(default=2, ge=0)
+    max_steps: int = Field(default=30, ge=1, description="steps per episode")
+    repeat_limit: int = Field(
+        default=10, ge=2, description="the same action this many times in a row ends it"
+    )
+    switch_probability: float = Field(
+        default=0.5,
+        ge=0,
+        le=1,
+        description="random_switch: P(the learner's action is used) on a disagreement",
+    )
+    min_expert_steps: int = Field(
+        default=3, ge=1, description="error_intervention: expert steps per takeover"
+    )
+    max_interventions: int = Field(default=2, ge=0, description="after the last one the expert keeps control")
+    round: int = Field(
+        default=0, ge=0, description="self_evolution: the round (each has its learner endpoint)"
+    )
+    expert_error_rate: float = Field(
+        default=0.05, ge=0, le=1, description="offline:planner: share of steps where the expert errs (ε_e)"
+    )
+    learner_error_rate: float = Field(
+        default=0.3, ge=0, le=1, description="offline:noisy: share of steps where the learner errs (ε)"
+    )
+    learner_error_decay: float = Field(
+        default=0.7, gt=0, le=1, description="offline:noisy: ε is multiplied by this per self-evolution round"
+    )
+    success_source: Literal["auto", "checks", "judge", "claimed"] = Field(
+        default="auto", description="auto: the goal checks when the task has them, else the judge"
+    )
+    rewrite_reasoning: bool = Field(
+        default=True, description="rewrite the thought of steps that become samples"
+    )
+    episode_attempts: int = Field(
+        default=3, ge=1, description="plays of an episode on transient device errors"
+    )
+    tasks_per_shard: int = Field(
+        default=25, ge=1, description="an app's tasks are split in slices of this size"
+    )
+    planner_budget: int = Field(
+        default=4000, ge=10, description="offline:planner: phone states one search may expand"
+    )
 
 
 class ExportConfig(_Section):

@@ -31,14 +31,14 @@ def _obs_rows(n: int, session: str = "s1") -> list[dict]:
 
 
 def test_schema_is_migrated_once(data_dir):
-    assert [m[0] for m in MIGRATIONS] == [1, 2, 3, 4, 5, 6] and LATEST_VERSION == 6
+    assert [m[0] for m in MIGRATIONS] == [1, 2, 3, 4, 5, 6, 7] and LATEST_VERSION == 7
     with Store(data_dir) as store:
-        assert store.schema_version() == 6
-        assert store.count("schema_version") == 6
+        assert store.schema_version() == 7
+        assert store.count("schema_version") == 7
     with Store(data_dir) as store:  # reopening applies nothing twice
-        assert store.schema_version() == 6
+        assert store.schema_version() == 7
         versions = store.cursor().execute("SELECT version FROM schema_version ORDER BY version").fetchall()
-        assert [v[0] for v in versions] == [1, 2, 3, 4, 5, 6]
+        assert [v[0] for v in versions] == [1, 2, 3, 4, 5, 6, 7]
 
 
 def _v3_database(data_dir) -> None:
@@ -76,7 +76,7 @@ def test_a_v3_file_is_upgraded_with_its_data(tmp_path):
     data_dir = tmp_path / "old"
     _v3_database(data_dir)
     with Store(data_dir) as store:
-        assert store.schema_version() == LATEST_VERSION == 6
+        assert store.schema_version() == LATEST_VERSION == 7
         assert store.count("observations") == 2 and store.count("llm_calls") == 1
         columns = {r[0] for r in store.cursor().execute("DESCRIBE observations").fetchall()}
         assert "phash" not in columns  # v4 dropped it; the rows survived
@@ -90,7 +90,7 @@ def test_a_v3_file_is_upgraded_with_its_data(tmp_path):
         assert [s.id for s in repo.screens_to_annotate("r1", producer=configured)] == ["scr1"]
         assert repo.screens_to_annotate("r1") == []
     with Store(data_dir) as store:  # and reopening the upgraded file applies nothing again
-        assert store.count("schema_version") == 6
+        assert store.count("schema_version") == 7
 
 
 def test_upserting_twice_leaves_counts_unchanged(data_dir):
@@ -219,3 +219,50 @@ def test_migrations_load_from_numbered_sql_files(tmp_path):
     (tmp_path / "0002_bare.sql").write_text("SELECT 1;\n")
     with pytest.raises(ValueError, match="description"):
         load_migrations(tmp_path)
+
+
+def test_trajectory_replace_never_duplicates_steps(data_dir):
+    from openmobile_core.store.records.producer import Producer
+    from openmobile_core.store.records.rollout import (
+        MonitorRecord,
+        StepRecord,
+        TrajectoryRecord,
+        trajectory_id,
+    )
+    from openmobile_core.store.rollout import TrajectoryRepo
+    from openmobile_core.ui.actions import Action
+
+    tid = trajectory_id("r", "t", "expert", 0)
+    planner = Producer("offline", "offline:planner", "agent_step", "1")
+    traj = TrajectoryRecord(
+        tid, "r", "t", "app", "expert", 0, "done", "do x", 3, 2, "terminated", "offline:planner"
+    )
+    steps = [
+        StepRecord(tid, i, "expert", Action.click(i, 2), "t", "Click", "a" * 64, (1080, 2400), planner)
+        for i in range(3)
+    ]
+    steps[1] = StepRecord(
+        tid,
+        1,
+        "learner",
+        Action.terminate("success"),
+        "t",
+        "Done",
+        "b" * 64,
+        (1080, 2400),
+        planner,
+        monitor=MonitorRecord(True, "went off", "half done", planner),
+        call_ids=("c1",),
+        distance=4,
+    )
+    with Store(data_dir) as store:
+        repo = TrajectoryRepo(store)
+        repo.replace(traj, steps)
+        repo.replace(traj, steps[:2])  # a replayed episode with fewer steps replaces, never adds
+        assert repo.steps(tid) == steps[:2] and store.count("steps") == 2
+        assert repo.trajectory(tid) == traj and repo.done_task_ids("r", "expert", 0) == {"t"}
+        with pytest.raises(ValueError, match="do not belong"):
+            repo.replace(
+                traj, [StepRecord("other", 0, "expert", Action.wait(), "", "", "a" * 64, (1, 1), planner)]
+            )
+        assert store.count("steps") == 2

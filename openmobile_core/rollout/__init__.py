@@ -1,0 +1,1 @@
+"""Policy-switching rollout: policies, the monitor, the four strategies, the episode loop, verification."""

@@ -225,6 +225,7 @@ class ModelCaller:
         parse: Callable[[str], Any] | None,
         *,
         use_cache: bool = True,
+        reask: Callable[[str], Message] = reask_message,
     ) -> tuple[Any, CallInfo]:
         """``(parse(reply) or the reply text, info)``; raises ``ModelRequestError`` or ``ModelOutputError``."""
         endpoint = self.endpoint(ctx.role, cfg)
@@ -268,7 +269,7 @@ class ModelCaller:
                             call_id=hit.call_id,
                         )
                         return value, info
-            return self._ask(ctx, cfg, endpoint, key, messages, parse)
+            return self._ask(ctx, cfg, endpoint, key, messages, parse, reask)
 
     def _ask(
         self,
@@ -278,6 +279,7 @@ class ModelCaller:
         key: str,
         messages: list[Message],
         parse: Callable[[str], Any] | None,
+        reask: Callable[[str], Message] = reask_message,
     ) -> tuple[Any, CallInfo]:
         started = time.monotonic()
         tally = _Tally()
@@ -356,7 +358,7 @@ class ModelCaller:
                     asks,
                 )
                 wire = [*wire, {"role": "assistant", "content": reply.text}]
-                wire.append(to_wire([reask_message(problem)], cfg.max_image_side)[0])
+                wire.append(to_wire([reask(problem)], cfg.max_image_side)[0])
                 continue
             return value, finish("ok", reply.text, None)
         self.counters.add("failures")

@@ -167,7 +167,12 @@ class ModelClient:
             return self._run_offline(prompt, inputs, ctx)
         messages = prompt.format_input(inputs)
         value, info = self._caller.call(
-            ctx, cfg, messages, lambda text: prompt.parse(text, inputs), use_cache=use_cache
+            ctx,
+            cfg,
+            messages,
+            lambda text: prompt.parse(text, inputs),
+            use_cache=use_cache,
+            reask=prompt.reask,
         )
         return CallResult(value, info)
 

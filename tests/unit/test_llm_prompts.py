@@ -8,11 +8,19 @@ import pytest
 
 from openmobile_core.llm.messages import ImagePart
 from openmobile_core.llm.prompts import PROMPTS, get_prompt
-from openmobile_core.llm.prompts.expert_intervention import EXPERT_INTERVENTION, ExpertStep, InterventionInput
 from openmobile_core.llm.prompts.functionality_extraction import (
     FUNCTIONALITY_EXTRACTION,
     AnnotationInput,
     ExtractedFunctionality,
+)
+from openmobile_core.llm.prompts.mobile_use_step import (
+    MOBILE_USE_STEP,
+    StepInput,
+    StepOutput,
+    assistant_text,
+    system_prompt,
+    tool_schema,
+    user_text,
 )
 from openmobile_core.llm.prompts.monitor import MONITOR, MonitorInput
 from openmobile_core.llm.prompts.reasoning_rewrite import REASONING_REWRITE, RewriteInput
@@ -123,27 +131,21 @@ def test_task_synthesis_is_the_papers_prompt_with_memory_sections():
         ),
         (
             SUCCESS_JUDGE,
-            JudgeInput("t", (), AFTER, ended_with="answer", answer="3"),
+            JudgeInput("t", (), (AFTER,), ended_with="answer", answer="3"),
             '{"success": false, "reason": "no"}',
             lambda o: not o.success,
         ),
         (
             REASONING_REWRITE,
             RewriteInput("t", (), AFTER, Action.click(1, 2)),
-            '{"thought": "The  Add button\\ncreates it."}',
-            lambda o: o.thought == "The Add button creates it.",
+            json.dumps({"thinking": " ".join(["word"] * 99) + "\n  end", "conclusion": "Tap  Add."}),
+            lambda o: o.thinking == " ".join(["word"] * 99) + " end" and o.conclusion == "Tap Add.",
         ),
         (
             TEXT_INPUT,
             TextInputRequest("Contacts", "id/name"),
             '```json\n{"text": "Alice Baker"}\n```',
             lambda o: o.text == "Alice Baker",
-        ),
-        (
-            EXPERT_INTERVENTION,
-            InterventionInput("t", (), AFTER, "opened wrong app"),
-            '{"thought": "go back", "action": {"action": "system_button", "button": "Back"}}',
-            lambda o: o == ExpertStep("go back", Action.system_button("Back")),
         ),
     ],
 )
@@ -157,18 +159,6 @@ def test_monitor_sees_the_last_two_screenshots_in_order():
     msgs = MONITOR.format_input(MonitorInput("Add a contact", ("click Contacts",), AFTER, BEFORE))
     assert [i.png for i in msgs[1].images] == [BEFORE, AFTER]
     assert "Step 1: click Contacts" in msgs[1].text
-
-
-def test_expert_context_carries_the_monitor_analysis_and_rejects_invalid_actions():
-    inputs = InterventionInput("Add a contact", ("click Phone",), AFTER, "opened the dialer", "nothing yet")
-    text = EXPERT_INTERVENTION.format_input(inputs)[1].text
-    assert "opened the dialer" in text and "nothing yet" in text
-    with pytest.raises(OutputInvalid, match="action"):
-        EXPERT_INTERVENTION.parse('{"thought": "x", "action": {"action": "fly"}}', inputs)
-    with pytest.raises(OutputInvalid, match="outside"):
-        EXPERT_INTERVENTION.parse(
-            '{"thought": "x", "action": {"action": "click", "coordinate": [5000, 1]}}', inputs
-        )
 
 
 def test_image_parts_hash_their_bytes():
@@ -201,3 +191,143 @@ def test_a_prompt_declares_its_identity_and_a_bad_one_fails_at_class_creation():
 
         class NoVersion(Prompt[str, int], id="probe", role="judge", schema=Out):
             pass
+
+
+# mobile_use_step (Qwen3-VL) -------------------------------------------------------------------
+STEP = StepInput("Add a contact named 'Ann'", ("Open Contacts", "Tap 'Add'"), AFTER, (1080, 2400))
+
+
+def test_mobile_use_system_prompt_is_the_qwen3vl_tool_block_on_the_999_grid():
+    text = system_prompt()
+    assert text.count("<tools>\n") == 1 and text.count("\n</tools>") == 1
+    tools = json.loads(text.split("<tools>\n", 1)[1].split("\n</tools>", 1)[0])
+    fn = tools["function"]
+    assert tools["type"] == "function" and fn["name"] == "mobile_use"
+    assert "The screen's resolution is 999x999." in fn["description"]
+    props = fn["parameters"]["properties"]
+    assert props["action"]["enum"] == [
+        "click", "long_press", "swipe", "type", "answer", "system_button", "wait", "terminate"
+    ]  # fmt: skip
+    assert props["button"]["enum"] == ["Back", "Home", "Menu", "Enter"]
+    assert props["status"]["enum"] == ["success", "failure"]
+    assert "<tool_call>" in text and "Thought" in text and "Action" in text
+    # Qwen2.5-VL: the resolution line states the resized image, in pixels.
+    assert (
+        "The screen's resolution is 1092x2436."
+        in tool_schema((1092, 2436), grid="qwen25vl")["function"]["description"]
+    )
+    assert "999x999" not in system_prompt((1092, 2436), grid="qwen25vl")
+    with pytest.raises(ValueError, match="size"):
+        system_prompt(grid="qwen25vl")
+
+
+def test_mobile_use_user_text_lists_the_progress_after_the_first_step():
+    assert user_text("Open the clock", []) == "The user query: Open the clock"
+    assert user_text("Open the clock", ["Press the Home button", "Tap 'Clock'"]) == (
+        "The user query: Open the clock\n"
+        "Task progress (You have done the following operation on the current device): "
+        "Step 1: Press the Home button; Step 2: Tap 'Clock'; "
+    )
+
+
+@pytest.mark.parametrize(
+    "action",
+    [
+        Action.click(500, 120),
+        Action.long_press(3, 998, 2.0),
+        Action.swipe(500, 800, 500, 200),
+        Action.type_text('Ann "A." Lee'),
+        Action.answer("3"),
+        Action.system_button("Back"),
+        Action.wait(2.0),
+        Action.terminate("success"),
+    ],
+)
+def test_mobile_use_assistant_text_round_trips_through_the_parser(action):
+    text = assistant_text("The form is open; the name field is next.", "Tap the name field", action)
+    assert text.startswith(
+        'Thought: The form is open; the name field is next.\nAction: "Tap the name field"\n'
+    )
+    out = MOBILE_USE_STEP.parse(text, STEP)
+    assert out == StepOutput("The form is open; the name field is next.", "Tap the name field", action, text)
+
+
+def test_mobile_use_request_is_text_then_screenshot_and_carries_the_monitor_guidance():
+    plain = MOBILE_USE_STEP.format_input(STEP)
+    assert plain[0].role == "system" and plain[0].text == system_prompt()
+    assert [p.png for p in plain[1].images] == [AFTER]
+    assert plain[1].text == user_text(STEP.instruction, STEP.history)
+    assert "deviated" not in plain[1].text
+    guided = StepInput(
+        STEP.instruction, STEP.history, AFTER, (1080, 2400), "opened the dialer", "name not typed"
+    )
+    text = MOBILE_USE_STEP.format_input(guided)[1].text
+    assert text.startswith(user_text(STEP.instruction, STEP.history))
+    assert "opened the dialer" in text and "name not typed" in text
+
+
+@pytest.mark.parametrize(
+    "reply, problem",
+    [
+        ("", "empty"),
+        ("Thought: tap it\nAction: tap", "no <tool_call>"),
+        (
+            'Thought: x\n<tool_call>\n{"name": "mobile_use", "arguments": {"action": "fly"}}\n</tool_call>',
+            "fly",
+        ),
+        (
+            'Thought: x\n<tool_call>\n{"name": "mobile_use", "arguments": {"action": "click", "coordinate": [5000, 1]}}\n</tool_call>',
+            "outside",
+        ),
+        ('Thought: x\n<tool_call>\n{"name": "computer_use", "arguments": {}}\n</tool_call>', "mobile_use"),
+        ('<tool_call>\n{"name": "mobile_use", "arguments": {"action": "wait"}}\n</tool_call>', "Thought"),
+    ],
+)
+def test_mobile_use_rejects_malformed_replies_with_a_reason(reply, problem):
+    with pytest.raises(OutputInvalid, match=problem):
+        MOBILE_USE_STEP.parse(reply, STEP)
+    assert "Thought:" in MOBILE_USE_STEP.reask("x").text and "<tool_call>" in MOBILE_USE_STEP.reask("x").text
+
+
+def test_mobile_use_summary_falls_back_to_the_action_and_only_the_first_tool_call_counts():
+    reply = (
+        "Thought: go back\n"
+        '<tool_call>\n{"name": "mobile_use", "arguments": {"action": "system_button", "button": "Back"}}\n</tool_call>\n'
+        '<tool_call>\n{"name": "mobile_use", "arguments": {"action": "terminate", "status": "success"}}\n</tool_call>'
+    )
+    out = MOBILE_USE_STEP.parse(reply, STEP)
+    assert out.action == Action.system_button("Back") and out.summary == "Press the Back button"
+
+
+def test_success_judge_shows_the_last_screens_in_order():
+    msgs = SUCCESS_JUDGE.format_input(
+        JudgeInput("t", ("click",), (BEFORE, AFTER), ended_with="terminate(success)")
+    )
+    assert [i.png for i in msgs[1].images] == [BEFORE, AFTER] and "last one is the final screen" in msgs[
+        1
+    ].text
+    none = SUCCESS_JUDGE.format_input(JudgeInput("t", ()))
+    assert not none[1].images and "No final screenshot" in none[1].text
+
+
+def test_reasoning_rewrite_sends_the_raw_response_and_the_monitor_reason_and_bounds_the_length():
+    inputs = RewriteInput(
+        "Add Ann",
+        ("Open Contacts",),
+        AFTER,
+        Action.click(1, 2),
+        "Thought: tap\nAction: ...",
+        "opened the dialer",
+    )
+    msgs = REASONING_REWRITE.format_input(inputs)
+    assert [i.png for i in msgs[1].images] == [AFTER]
+    text = msgs[1].text
+    assert "Thought: tap" in text and "opened the dialer" in text and "Step 1: Open Contacts" in text
+    assert (
+        "deviation"
+        not in REASONING_REWRITE.format_input(RewriteInput("Add Ann", (), AFTER, Action.wait()))[1].text
+    )
+    with pytest.raises(OutputInvalid, match="words"):
+        REASONING_REWRITE.parse('{"thinking": "too short", "conclusion": "Tap."}', inputs)
+    with pytest.raises(OutputInvalid, match="conclusion"):
+        REASONING_REWRITE.parse(json.dumps({"thinking": "w " * 120, "conclusion": "x " * 80}), inputs)

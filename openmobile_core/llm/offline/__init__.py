@@ -14,6 +14,7 @@ from openmobile_core.llm.offline.generator import ComposerGenerator
 from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
 from openmobile_core.llm.offline.reverse import ReverseTemplater
+from openmobile_core.llm.offline.rewriter import TemplateRewriter
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
 from openmobile_core.llm.prompts.ping import PingInput, Pong
 
@@ -38,6 +39,7 @@ def default_offline_backend() -> OfflineBackend:
             ReverseTemplater(),
             ComposerGenerator(),
             OfflineGoal(),
+            TemplateRewriter(),
             OfflinePing(),
         ]
     )
@@ -53,6 +55,7 @@ __all__ = [
     "OfflinePing",
     "OfflineRole",
     "ReverseTemplater",
+    "TemplateRewriter",
     "TreeAnnotator",
     "annotate_tree",
     "choose_text",

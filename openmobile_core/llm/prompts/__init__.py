@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from openmobile_core.errors import ConfigError
 from openmobile_core.llm.prompts.base import Prompt
-from openmobile_core.llm.prompts.expert_intervention import EXPERT_INTERVENTION
 from openmobile_core.llm.prompts.functionality_extraction import FUNCTIONALITY_EXTRACTION
+from openmobile_core.llm.prompts.mobile_use_step import MOBILE_USE_STEP
 from openmobile_core.llm.prompts.monitor import MONITOR
 from openmobile_core.llm.prompts.ping import PING
 from openmobile_core.llm.prompts.reasoning_rewrite import REASONING_REWRITE
@@ -21,7 +21,7 @@ PROMPTS: dict[str, Prompt] = {
         TASK_SYNTHESIS,
         TASK_SCORING,
         MONITOR,
-        EXPERT_INTERVENTION,
+        MOBILE_USE_STEP,
         REASONING_REWRITE,
         SUCCESS_JUDGE,
         TEXT_INPUT,
@@ -38,8 +38,8 @@ def get_prompt(prompt_id: str) -> Prompt:
 
 
 __all__ = [
-    "EXPERT_INTERVENTION",
     "FUNCTIONALITY_EXTRACTION",
+    "MOBILE_USE_STEP",
     "MONITOR",
     "PING",
     "PROMPTS",

@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict
 
 from openmobile_core.config import ROLES
 from openmobile_core.llm.messages import Message
-from openmobile_core.llm.structured import parse_reply
+from openmobile_core.llm.structured import parse_reply, reask_message
 
 In = TypeVar("In")
 Out = TypeVar("Out")
@@ -75,6 +75,10 @@ class Prompt(ABC, Generic[In, Out]):
     def parse(self, text: str, inputs: In) -> Out:
         """Reply text → output record; raises ``OutputInvalid`` with a message fit for a re-ask."""
         return self.format_output(parse_reply(self.schema, text), inputs)
+
+    def reask(self, problem: str) -> Message:
+        """The follow-up turn after an unusable reply (a prompt whose reply is not JSON overrides it)."""
+        return reask_message(problem)
 
     def __repr__(self) -> str:
         return f"<prompt {self.id} v{self.version}>"

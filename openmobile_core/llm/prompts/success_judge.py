@@ -10,11 +10,12 @@ from openmobile_core.llm.prompts.base import Prompt, Reply, history_block
 
 @dataclass(frozen=True, slots=True)
 class JudgeInput:
-    """A finished trajectory: the instruction, its actions, and the final screen (image and/or tree)."""
+    """A finished trajectory: the instruction, its actions, and its last screens (oldest first, the
+    final one last; images and/or the final tree)."""
 
     instruction: str
     history: tuple[str, ...]
-    final_png: bytes | None = None
+    final_pngs: tuple[bytes, ...] = ()
     final_hierarchy_xml: str = ""  # read by the offline judge; not shown to a model
     answer: str | None = None  # the agent's answer for question-answering tasks
     ended_with: str = ""  # "terminate(success)", "terminate(failure)", "answer", "max_steps", …
@@ -32,7 +33,7 @@ class JudgementOut(Reply):
     reason: str = ""
 
 
-SYSTEM = """You judge whether a GUI agent completed a task on an Android phone. You see the task instruction, the full list of the agent's actions, how the episode ended, the agent's answer if the task asks a question, and the final screen.
+SYSTEM = """You judge whether a GUI agent completed a task on an Android phone. You see the task instruction, the full list of the agent's actions, how the episode ended, the agent's answer if the task asks a question, and the last screenshots of the episode (the final screen last).
 
 The task succeeded only if every requirement of the instruction is met in the final state (right app, right values, saved where saving is needed) or, for a question, the answer is correct and in the requested format according to what the screens show. Claiming success is not enough: judge from the evidence. If the evidence is insufficient, judge it a failure.
 
@@ -41,7 +42,7 @@ Answer with one JSON object only, no markdown and no extra text:
 
 
 class SuccessJudgePrompt(
-    Prompt[JudgeInput, Judgement], id="success_judge", version="1", role="judge", schema=JudgementOut
+    Prompt[JudgeInput, Judgement], id="success_judge", version="2", role="judge", schema=JudgementOut
 ):
     def format_input(self, inputs: JudgeInput) -> list[Message]:
         text = (
@@ -51,9 +52,16 @@ class SuccessJudgePrompt(
             + f"Episode ended with: {inputs.ended_with or 'unknown'}\n"
             + (f"Agent's answer: {inputs.answer}\n" if inputs.answer is not None else "")
         )
-        if inputs.final_png is None:
+        if not inputs.final_pngs:
             return [system(SYSTEM), user(text + "\n(No final screenshot is available.)")]
-        return [system(SYSTEM), user(ImagePart(inputs.final_png), text + "\nThe image is the final screen.")]
+        images = [ImagePart(png) for png in inputs.final_pngs]
+        n = len(images)
+        note = (
+            "The image is the final screen."
+            if n == 1
+            else f"The {n} images are the last {n} screens of the episode in order; the last one is the final screen."
+        )
+        return [system(SYSTEM), user(*images, text + "\n" + note)]
 
     def format_output(self, parsed: JudgementOut, inputs: JudgeInput) -> Judgement:
         return Judgement(parsed.success, parsed.reason.strip())

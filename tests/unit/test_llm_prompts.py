@@ -250,6 +250,8 @@ def test_mobile_use_assistant_text_round_trips_through_the_parser(action):
     )
     out = MOBILE_USE_STEP.parse(text, STEP)
     assert out == StepOutput("The form is open; the name field is next.", "Tap the name field", action, text)
+    quoted = assistant_text("Type the name.", 'Type "Ann"', action)
+    assert MOBILE_USE_STEP.parse(quoted, STEP).summary == 'Type "Ann"'
 
 
 def test_mobile_use_request_is_text_then_screenshot_and_carries_the_monitor_guidance():

@@ -51,7 +51,7 @@ Rules:
 - Output exactly in the order: Thought, Action, <tool_call>.
 - Call exactly one function per step.
 - When the task is done, call terminate with status success; when it cannot be done, with status failure.
-- For a question, give the answer with the answer action before terminating."""
+- For a question, give the answer with the answer action; it ends the task."""
 
 
 def _resolution(size: tuple[int, int] | None, grid: Grid) -> tuple[str, str]:
@@ -221,7 +221,9 @@ def parse_step(text: str) -> tuple[str, str, Action]:
     if not thought:
         raise OutputInvalid("the reply has no Thought before the tool call")
     action_match = _ACTION.search(text)
-    summary = action_match.group(1).strip().strip('"').strip() if action_match else ""
+    summary = action_match.group(1).strip() if action_match else ""
+    if len(summary) >= 2 and summary[0] == summary[-1] == '"':
+        summary = summary[1:-1]  # one pair only: a summary may itself end in a quoted value
     return thought, " ".join(summary.split()) or describe_action(action), action
 
 

@@ -245,9 +245,34 @@ class RolloutConfig(_Section):
 
 
 class ExportConfig(_Section):
-    format: Literal["llamafactory"] = "llamafactory"
-    dataset_name: str = "openmobile"
-    rewrite_reasoning: bool = True
+    """SFT export (paper §4.1; docs/export.md): which trajectories and steps become samples, and how."""
+
+    format: Literal["llamafactory", "jsonl", "parquet", "official"] = "llamafactory"
+    dataset_name: str = Field(
+        default="openmobile", pattern=r"^[A-Za-z0-9_.-]+$", description="names the dataset_info.json entries"
+    )
+    rewrite_reasoning: bool = Field(
+        default=True, description="samples use the rewritten thought and conclusion when a step has them"
+    )
+    model_format: Literal["qwen3vl", "qwen25vl"] = Field(
+        default="qwen3vl", description="qwen3vl: 0-999 grid; qwen25vl: pixels of the smart_resize'd image"
+    )
+    sample_policies: tuple[Literal["expert", "learner"], ...] = Field(
+        default=("expert",), min_length=1, description="switching strategies: whose steps become samples"
+    )
+    min_success: Literal["configured", "verified", "judge", "claimed", "any"] = Field(
+        default="configured", description="configured: the rollout's success field; any: keep failures too"
+    )
+    history_images: int = Field(
+        default=0, ge=0, le=8, description="also give the last K screenshots as images"
+    )
+    validation_fraction: float = Field(default=0.1, ge=0, lt=1, description="share held out, by trajectory")
+    split_by: Literal["trajectory", "app"] = Field(
+        default="trajectory", description="app: whole apps go to one split"
+    )
+    split_seed: int = 0
+    json_lines: bool = Field(default=False, description="llamafactory: one JSONL per split instead of JSON")
+    embed_images: bool = Field(default=False, description="parquet: also embed the PNG bytes")
 
 
 class OrchestrationConfig(_Section):

@@ -126,6 +126,11 @@ class ImageDecodeError(OpenMobileError):
     """Bytes given as a screenshot are not a readable image."""
 
 
+
+class ExportError(OpenMobileError):
+    """An export or import cannot be made as asked (an existing output, a malformed input folder)."""
+
+
 def is_transient(exc: BaseException) -> bool:
     """Whether ``exc`` is worth retrying; unknown exceptions are not."""
     return bool(getattr(exc, "transient", False))

@@ -58,7 +58,7 @@ def dataset_card(
         for i in sel.samples
     ]
     split_counts = Counter(splits.values())
-    models = sorted({f"{s.producer.backend}:{s.producer.model}" for sel in selected for s in sel.steps})
+    models = sorted({f"{s.producer.model} ({s.producer.backend})" for sel in selected for s in sel.steps})
     lines = [
         "---",
         "license: other",

@@ -52,11 +52,13 @@ def step_from_json(d: dict[str, Any]) -> StepRecord:
 
 
 def trajectory_to_json(t: TrajectoryRecord, steps: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
-    return {**asdict(t), **extra, "steps": steps}
+    """``{"trajectory": {…}, "steps": [{…}, …], **extra}`` (``extra``: the split, the final image)."""
+    return {"trajectory": asdict(t), "steps": steps, **extra}
 
 
 def trajectory_from_json(d: dict[str, Any]) -> tuple[TrajectoryRecord, list[StepRecord]]:
-    values = {k: d[k] for k in _TRAJ_FIELDS if k in d}
-    values["judge_producer"] = _producer(d.get("judge_producer"))
+    t = d["trajectory"]
+    values = {k: t[k] for k in _TRAJ_FIELDS if k in t}
+    values["judge_producer"] = _producer(t.get("judge_producer"))
     steps = [step_from_json(s) for s in d.get("steps", [])]
     return TrajectoryRecord(**values), steps

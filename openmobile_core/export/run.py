@@ -114,8 +114,8 @@ def _parquet(w: _Work) -> None:
         w.samples += len(sel.samples)
     w.files += [*writer.write(w.root), "images/"]
     w.usage = (
-        '`datasets.load_dataset("parquet", data_files={"steps": "steps.parquet", '
-        '"trajectories": "trajectories.parquet"})`; image paths are relative to this folder.'
+        '`datasets.load_dataset("parquet", data_files="steps.parquet", split="train")` (and the same for '
+        "`trajectories.parquet`: the two files have different columns); image paths are relative to this folder."
     )
 
 

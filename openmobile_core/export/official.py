@@ -13,16 +13,17 @@ success is its own claim (the last action is ``terminate(success)`` or ``answer`
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from openmobile_core.errors import ExportError
+from openmobile_core.errors import ActionError, ExportError
 from openmobile_core.export.images import ImageSink
 from openmobile_core.export.select import Selected
 from openmobile_core.export.sharegpt import build_sample
-from openmobile_core.llm.prompts.mobile_use_step import assistant_text, parse_step
+from openmobile_core.llm.prompts.mobile_use_step import assistant_text, describe_action, parse_step
 from openmobile_core.llm.structured import OutputInvalid
 from openmobile_core.store.db import Store
 from openmobile_core.store.ids import stable_id
@@ -36,6 +37,7 @@ from openmobile_core.store.records.rollout import (
 )
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.runs import RunRepo
+from openmobile_core.ui.actions import Action, parse_tool_call
 
 ROLLOUTS = "rollouts"
 TRAIN_FILE = "train.json"
@@ -201,6 +203,28 @@ def _monitor(value: Any) -> MonitorRecord | None:
     return MonitorRecord(False, str(value))
 
 
+_THINKING = re.compile(r"<thinking>\s*(.*?)\s*</thinking>", re.S | re.I)
+_CONCLUSION = re.compile(r"<conclusion>\s*(.*?)\s*</conclusion>", re.S | re.I)
+
+
+def parse_response(text: str) -> tuple[str, str, Action]:
+    """(thought, summary, action) of an official reply: the Qwen3-VL ``Thought:/Action:`` form, or
+    the Qwen2.5-VL ``<thinking>…</thinking><tool_call>…<conclusion>…`` one its converter also reads."""
+    try:
+        return parse_step(text)
+    except OutputInvalid as first:
+        try:
+            action = parse_tool_call(text)
+        except ActionError:
+            raise first from None
+        thinking = _THINKING.search(text)
+        if thinking is None:
+            raise first from None
+        conclusion = _CONCLUSION.search(text)
+        summary = conclusion.group(1).strip().strip('"') if conclusion else ""
+        return " ".join(thinking.group(1).split()), summary or describe_action(action), action
+
+
 def read_episode(folder: Path, run_id: str) -> tuple[TrajectoryRecord, list[StepRecord], list[bytes]]:
     """One rollout folder as records and its screenshots; ``_Skip`` names what is wrong with it."""
     result_path = _result_file(folder)
@@ -235,7 +259,7 @@ def read_episode(folder: Path, run_id: str) -> tuple[TrajectoryRecord, list[Step
         except (OSError, ValueError) as exc:
             raise _Skip("bad_screenshot", f"{shot}: {exc}") from None
         try:
-            thought, summary, action = parse_step(str(raw.get("response", "")))
+            thought, summary, action = parse_response(str(raw.get("response", "")))
         except OutputInvalid as exc:
             raise _Skip("unparseable_response", f"{result_path} step {number}: {exc}") from None
         source = sources[index]

@@ -181,6 +181,7 @@ def _register() -> None:
     from openmobile_cli import (
         commands_devices,
         commands_explore,
+        commands_export,
         commands_llm,
         commands_memory,
         commands_run,
@@ -195,6 +196,7 @@ def _register() -> None:
     commands_sim.register(app)
     commands_memory.register(app)
     commands_synthesize.register(app)
+    commands_export.register(app)
 
 
 _register()

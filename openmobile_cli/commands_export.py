@@ -105,8 +105,12 @@ def export(
         return
     console.print(_summary_line(summary), highlight=False)
     if options.format == "llamafactory":
-        console.print(f"train on it: see docs/export.md (dataset_dir: {out}, template: "
-                      f"{'qwen3_vl' if options.model_format == 'qwen3vl' else 'qwen2_vl'})", highlight=False)  # fmt: skip
+        template = "qwen3_vl_nothink" if options.model_format == "qwen3vl" else "qwen2_vl"
+        console.print(
+            f"train on it with LLaMA-Factory: dataset_dir: {out}, template: {template} "
+            "(the full command is in docs/export.md)",
+            highlight=False,
+        )
 
 
 def _summary_line(s: dict) -> str:

@@ -89,7 +89,9 @@ def _llamafactory(w: _Work) -> None:
             w.samples += len(samples)
     _write_json(w.root / "dataset_info.json", dataset_info(o.dataset_name, files))
     w.files += ["dataset_info.json", *files.values(), "images/"]
-    template = "qwen3_vl" if o.model_format == "qwen3vl" else "qwen2_vl"
+    template = (
+        "qwen3_vl_nothink (Instruct) or qwen3_vl (Thinking)" if o.model_format == "qwen3vl" else "qwen2_vl"
+    )
     w.usage = (
         f"LLaMA-Factory: `dataset_dir: <this folder>`, `dataset: {','.join(f'{o.dataset_name}_{s}' for s in files)}`, "
         f"`template: {template}` (see docs/export.md of openmobile-factory for the full command)."

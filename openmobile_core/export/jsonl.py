@@ -1,6 +1,7 @@
 """The trajectory JSONL export (``--format jsonl``), the lossless form: one line per trajectory with
 every field of the trajectory and its steps (explicit indices, the action on the grid and in pixels,
-actor, monitor verdicts, outcome signals, error recoveries) and each step's image path."""
+actor, monitor verdicts, outcome signals, error recoveries), the task's goal checks and each step's
+image path."""
 
 from __future__ import annotations
 
@@ -17,7 +18,8 @@ from openmobile_core.store.records.rollout import StepRecord, TrajectoryRecord
 FILE = "trajectories.jsonl"
 
 
-def jsonl_line(sel: Selected, sink: ImageSink, split: str) -> str:
+def jsonl_line(sel: Selected, sink: ImageSink, split: str, goal: dict[str, Any] | None) -> str:
+    """``goal``: the task's goal (checks, expected answer) from the tasks table, when it is there."""
     samples = set(sel.samples)
     steps = []
     for s in sel.steps:
@@ -25,7 +27,7 @@ def jsonl_line(sel: Selected, sink: ImageSink, split: str) -> str:
         d["sample"] = s.index in samples
         steps.append(d)
     final = sink.add(sel.trajectory.final_screenshot_sha) if sel.trajectory.final_screenshot_sha else None
-    row = trajectory_to_json(sel.trajectory, steps, split=split, final_image=final)
+    row = trajectory_to_json(sel.trajectory, steps, split=split, final_image=final, goal=goal)
     return json.dumps(row, ensure_ascii=False, sort_keys=True) + "\n"
 
 

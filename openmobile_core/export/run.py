@@ -32,6 +32,7 @@ from openmobile_core.export.splits import SPLITS, assign
 from openmobile_core.store.db import Store
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.runs import RunRepo
+from openmobile_core.store.tasks import TaskRepo
 
 MANIFEST = "export.json"
 CARD = "README.md"
@@ -99,9 +100,12 @@ def _llamafactory(w: _Work) -> None:
 
 
 def _jsonl(w: _Work) -> None:
+    tasks = TaskRepo(w.store)
     with open(w.root / JSONL_FILE, "w", encoding="utf-8") as fh:
         for sel in w.selected:
-            fh.write(jsonl_line(sel, w.sink, w.splits[sel.trajectory.id]))
+            task = tasks.task(sel.trajectory.task_id)
+            goal = task.goal.to_dict() if task is not None else None
+            fh.write(jsonl_line(sel, w.sink, w.splits[sel.trajectory.id], goal))
             w.samples += len(sel.samples)
     w.files += [JSONL_FILE, "images/"]
     w.usage = "One JSON object per trajectory line; `openmobile_core.export.jsonl.read_jsonl` reads it back."

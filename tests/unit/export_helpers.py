@@ -19,8 +19,10 @@ from openmobile_core.store.records.rollout import (
     TrajectoryRecord,
     trajectory_id,
 )
+from openmobile_core.store.records.tasks import Goal, GoalCheck, TaskRecord
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.runs import RunRepo
+from openmobile_core.store.tasks import TaskRepo
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.actuation import perform
 from openmobile_core.ui.hierarchy import parse_hierarchy
@@ -187,6 +189,13 @@ def build_run(store: Store, run_id: str = "r1") -> Played:
     kind, a learner-only switching one (no expert step), a failure, and a self-evolution success."""
     RunRepo(store).ensure_run(run_id, {"seed": 0, "rollout": {"strategy": "error_intervention"}}, 0)
     played = Played(run_id)
+    # one synthesized task row, so the JSONL export has goal checks to carry
+    goal = Goal((GoalCheck("com.android.settings", "wifi_is", (True,)),), status="valid")
+    task = TaskRecord(
+        "t-settings", run_id, "com.android.settings", "memory", "screen-0", 0, "Turn on Wi-Fi", "why",
+        goal, 0, EXPERT, status="accepted",
+    )  # fmt: skip
+    TaskRepo(store).write_source(run_id, task.app, "memory", "screen-0", [task], EXPERT)
     play(
         store,
         played,

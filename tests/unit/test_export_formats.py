@@ -45,6 +45,11 @@ def test_jsonl_round_trips_into_the_same_records(run, tmp_path):
                 executed = played.executed[(line["trajectory"]["id"], step["index"])]
                 assert step["action_pixels"]["coordinate"] == list(executed[1:3])
     assert {line["split"] for line in lines} == {"train", "validation"}
+    goals = {line["trajectory"]["task_id"]: line["goal"] for line in lines}
+    assert goals["t-settings"]["checks"] == [
+        {"app": "com.android.settings", "name": "wifi_is", "args": [True]}
+    ]
+    assert goals["t-clock"] is None  # no task row: nothing invented
 
 
 @pytest.mark.parametrize("embed", [False, True])

@@ -12,6 +12,8 @@ import typer
 from openmobile_cli.context import console, ctx_of, fail, require_run, run_store
 from openmobile_cli.progress import follow
 from openmobile_core.errors import OpenMobileError
+from openmobile_core.export.official import ImportSummary
+from openmobile_core.export.options import ExportSummary
 from openmobile_core.store.rollout import TrajectoryRepo
 
 
@@ -103,7 +105,7 @@ def export(
     if as_json:
         typer.echo(json.dumps(summary))
         return
-    console.print(_summary_line(summary), highlight=False)
+    console.print(ExportSummary(**summary).line(), highlight=False)
     if options.format == "llamafactory":
         template = "qwen3_vl_nothink" if options.model_format == "qwen3vl" else "qwen2_vl"
         console.print(
@@ -111,16 +113,6 @@ def export(
             "(the full command is in docs/export.md)",
             highlight=False,
         )
-
-
-def _summary_line(s: dict) -> str:
-    dropped = ", ".join(f"{k} {v}" for k, v in sorted(s["dropped"].items())) or "none"
-    return (
-        f"exported run {s['run_id']} as {s['format']} to {s['out']}: {s['samples']} samples, "
-        f"{s['trajectories']} trajectories ({s['steps']} steps), {s['images']} images "
-        f"({s['image_bytes']:,} bytes, {s['linked_images']} hard-linked), {s['bytes_written']:,} bytes written; "
-        f"dropped: {dropped}"
-    )
 
 
 @import_app.command("official")
@@ -144,11 +136,8 @@ def import_official(
     if as_json:
         typer.echo(json.dumps(summary))
         return
-    skipped = ", ".join(f"{k} {v}" for k, v in sorted(summary["skipped"].items())) or "none"
     console.print(
-        f"imported {summary['trajectories']} trajectories ({summary['steps']} steps, {summary['images']} images) "
-        f"into run {run}; skipped: {skipped}",
-        highlight=False,
+        ImportSummary(**{**summary, "problems": tuple(summary["problems"])}).line(), highlight=False
     )
     for problem in summary["problems"]:
         console.print(f"  skipped: {problem}", highlight=False)

@@ -23,6 +23,10 @@ from tasks.retry import with_retries
 MIN_SUCCESS_ALIASES = {"verified": "verified", "checks": "verified", "judge": "judge", "claimed": "claimed"}
 
 
+def default_out(settings: Settings) -> Path:
+    return Path(settings.data_dir) / "export"
+
+
 def export_options(
     settings: Settings,
     out: str | Path,
@@ -66,7 +70,7 @@ def export_options(
 def export_flow(
     run: str,
     format: str = "llamafactory",
-    out: str = "openmobile-data/export",
+    out: str | None = None,
     config: dict[str, Any] | None = None,
     model_format: str | None = None,
     strategies: list[str] | None = None,
@@ -76,13 +80,14 @@ def export_flow(
     split_by: str | None = None,
     overwrite: bool = False,
 ) -> dict[str, Any]:
-    """Export ``run`` as ``format`` (llamafactory | jsonl | parquet | official) into ``out``."""
+    """Export ``run`` as ``format`` (llamafactory | jsonl | parquet | official) into ``out`` (default
+    ``<data_dir>/export``)."""
     settings = Settings.model_validate(config or {})
     configure_process(settings)
     settings = run_settings(settings, run, None, must_exist=True)
     options = export_options(
         settings,
-        out,
+        out if out is not None else default_out(settings),
         format,
         model_format=model_format,
         strategies=strategies,

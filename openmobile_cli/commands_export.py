@@ -47,7 +47,10 @@ import_app = typer.Typer(help="Bring trajectories made elsewhere into a run.")
 
 def export(
     ctx: typer.Context,
-    out: Annotated[Path, typer.Option("--out", help="the dataset folder to write (must be new or empty)")],
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="the dataset folder to write, new or empty (default: <data-dir>/export)"),
+    ] = None,
     run: Annotated[str | None, typer.Option(help="run name (default: the latest run)")] = None,
     format: Annotated[Format | None, typer.Option("--format", help="default: export.format")] = None,
     model_format: Annotated[
@@ -70,12 +73,13 @@ def export(
 ) -> None:
     """Export a run's trajectories: LLaMA-Factory sharegpt, trajectory JSONL, Parquet or the official format."""
     # imported late, as every command does: the CLI starts without the flow machinery
-    from flows.export import export_flow, export_options
+    from flows.export import default_out, export_flow, export_options
     from openmobile_core.export.run import check_target
     from tasks.export import export_progress
 
     settings = ctx_of(ctx).settings()
     run = require_run(settings, run)
+    out = out if out is not None else default_out(settings)
     try:
         # bad flags and an occupied --out fail here, before a flow run is started
         options = export_options(

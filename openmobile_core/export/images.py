@@ -28,11 +28,15 @@ class ImageSink:
         self.linked = 0
         self.linked_bytes = 0
 
+    def rel(self, sha: str) -> str:
+        """Where blob ``sha``'s image goes, relative to the export dir (nothing is placed)."""
+        return f"{self.folder}/{sha[:2]}/{sha}.png"
+
     def add(self, sha: str) -> str:
         """The path of blob ``sha``'s image relative to the export dir (placing it on first use)."""
         rel = self.placed.get(sha)
         if rel is None:
-            rel = f"{self.folder}/{sha[:2]}/{sha}.png"
+            rel = self.rel(sha)
             self.place(sha, self.root / rel)
             self.placed[sha] = rel
         return rel

@@ -70,8 +70,8 @@ def _llamafactory(w: _Work) -> None:
     per_split: dict[str, list[dict[str, Any]]] = {split: [] for split in SPLITS}
     for sel in w.selected:
         for i in sel.samples:
-            shown = sel.steps[max(0, i - o.history_images) : i + 1]
-            images = [w.sink.add(s.screenshot_sha) for s in shown]
+            shas = [s.screenshot_sha for s in sel.steps[max(0, i - o.history_images) : i + 1]]
+            images = [w.sink.rel(sha) for sha in shas]
             sample = build_sample(
                 sel, i, images, model_format=o.model_format, use_rewritten=o.rewrite_reasoning
             )
@@ -80,6 +80,8 @@ def _llamafactory(w: _Work) -> None:
             if image_tags(sample["messages"]) != len(images):
                 w.dropped["step:image_tag_in_text"] += 1
                 continue
+            for sha in shas:  # placed only for samples that are written
+                w.sink.add(sha)
             per_split[w.splits[sel.trajectory.id]].append(sample)
     ext = "jsonl" if o.json_lines else "json"
     files = {}

@@ -182,6 +182,10 @@ def test_a_literal_image_tag_in_an_instruction_drops_the_sample_not_the_export(r
         samples, summary = _export(store, tmp_path / "out")
         assert summary["dropped"]["step:image_tag_in_text"] == 5
         assert not any(_step_of(s)[0] == t.id for s in samples)
+        # and none of its screenshots was placed: every image file is some sample's
+        used = {p for s in samples for p in s["images"]}
+        placed = {str(p.relative_to(tmp_path / "out")) for p in (tmp_path / "out" / "images").rglob("*.png")}
+        assert placed == used and summary["images"] == len(used)
     finally:
         repo.replace(t, steps)
 

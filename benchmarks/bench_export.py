@@ -2,7 +2,8 @@
 trajectories and steps from the store (the floor any export pays), and bytes written against the
 screenshots' size (a per-step copy would write every step's PNG; hard links and content-addressed
 names write none). Screens are real simulated-phone PNGs, reused across steps as a run's are.
-Run: ``.venv/bin/python benchmarks/bench_export.py [steps]``.
+Run: ``.venv/bin/python benchmarks/bench_export.py [steps]``; building the 10k-step run takes most
+of the time (``TrajectoryRepo.replace`` per trajectory), the exports themselves seconds.
 """
 
 from __future__ import annotations
@@ -90,12 +91,10 @@ def main() -> None:
         start = time.perf_counter()
         build(store, total)
         print(f"built {total} steps in {time.perf_counter() - start:.1f}s")
-        per_step_png = sum(
-            store.blobs.path(r[0]).stat().st_size
-            for r in store.cursor()
-            .execute("SELECT screenshot_sha FROM steps WHERE run_id = 'bench'")
-            .fetchall()
-        )
+        rows = store.cursor().execute("SELECT screenshot_sha FROM steps WHERE run_id = 'bench'").fetchall()
+        shas = [r[0] for r in rows]
+        per_step_png = sum(store.blobs.path(sha).stat().st_size for sha in shas)
+        distinct_png = sum(store.blobs.path(sha).stat().st_size for sha in set(shas))
         baseline = read_baseline(store)
         print(
             f"baseline: reading {total} steps from the store {baseline:.2f}s ({total / baseline:,.0f} steps/s)"
@@ -109,7 +108,8 @@ def main() -> None:
                 f"({wall / baseline:.1f}x the read baseline); {s.images} image files "
                 f"({s.linked_images} hard-linked), bytes written {s.bytes_written:,} = "
                 f"{s.bytes_written / per_step_png:.3f}x a per-step PNG copy ({per_step_png:,}), "
-                f"{s.bytes_written / max(1, s.image_bytes):.3f}x the distinct images' size"
+                f"{s.bytes_written / distinct_png:.2f}x the distinct screenshots ({distinct_png:,}; "
+                "what is written is the text: the images are links)"
             )
 
 

@@ -64,9 +64,9 @@ def test_cli_export_refuses_an_occupied_out_and_import_official_round_trips(sett
     )
     assert redo.exit_code == 0, redo.output
     assert json.loads(redo.output.strip().splitlines()[-1])["samples"] == 11
-    imported = runner.invoke(app, ["import", "official", str(out), *base, "--run", "back", "--json"])
+    imported = runner.invoke(app, ["import", "official", str(out), *base, "--run", "back"])
     assert imported.exit_code == 0, imported.output
-    assert json.loads(imported.output.strip().splitlines()[-1])["trajectories"] == 4
+    assert "imported 4 trajectories (16 steps" in " ".join(imported.output.split())
     assert len(TrajectoryRepo(store_for(settings.data_dir)).trajectories("back")) == 4
     bad = runner.invoke(
         app, ["export", *base, "--run", "r1", "--out", str(tmp_path / "x"), "--strategy", "nope"]

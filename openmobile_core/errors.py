@@ -126,7 +126,6 @@ class ImageDecodeError(OpenMobileError):
     """Bytes given as a screenshot are not a readable image."""
 
 
-
 class ExportError(OpenMobileError):
     """An export or import cannot be made as asked (an existing output, a malformed input folder)."""
 

@@ -167,7 +167,8 @@ def test_offline_rewrite_is_a_labelled_template_and_is_skipped_on_rerun():
     assert producer.is_offline and producer.model == "offline:template"
     assert producer.source() == client.producer(REASONING_REWRITE).source()
     assert INSTRUCTION in thinking and "Open Contacts" in thinking and "typed the wrong name" in thinking
-    assert "Fix the name." in thinking and "not written by a model" in thinking
+    # The label lives on the producer, never in the text that becomes a training target.
+    assert "Fix the name." in thinking and "model" not in thinking.lower()
     assert conclusion == 'I will type "Ann Lee" into the focused field.'
     first = batch[0][1]
     assert "first action" in first and "deviation" not in first

@@ -1,4 +1,8 @@
-"""The offline ``reasoning_rewrite``: a template over the step's own facts, saying plainly that no model wrote it."""
+"""The offline ``reasoning_rewrite``: a template over the step's own facts.
+
+That no model wrote it is said by its producer (``offline:template`` on the step's ``rewrite_producer``,
+and on the dataset card), not inside the text: the text becomes training targets, and a model trained
+on a disclaimer would learn to emit it."""
 
 from __future__ import annotations
 
@@ -50,7 +54,6 @@ def template_rewrite(inputs: RewriteInput) -> RewrittenReasoning:
     if inputs.original_thought.strip():
         parts.append(f"The acting policy's own reasoning at this step: {inputs.original_thought.strip()}")
     parts.append(f"The next action is to {action}.")
-    parts.append("(Offline template rewrite: assembled from the recorded step, not written by a model.)")
     conclusion = f"I will {action}."
     return RewrittenReasoning(" ".join(parts), conclusion)
 

@@ -40,8 +40,10 @@ class EpisodeOutcome:
     status: TrajectoryStatus
     end_reason: EndReason
     final: Observation
+    before_final: Observation | None  # the screen before the final one, for the judge's last two
     distances: tuple[int | None, ...]  # every observation's, the final one last
     history: tuple[str, ...]
+    ended_with: str = ""  # terminate(success), terminate(failure), answer, or the end reason
     answer: str | None = None
     claimed_success: bool = False
     attempts: int = 1
@@ -173,6 +175,7 @@ def _play_once(
     answer: str | None = None
     claimed = False
     error: str | None = None
+    ended_with = ""
     repeats = 0
     last_action: Action | None = None
     on_dialog = 0
@@ -200,9 +203,11 @@ def _play_once(
         play.history.append(turn.proposal.summary)
         if action.type == "terminate":
             end, claimed = "terminated", action.status == "success"
+            ended_with = f"terminate({action.status})"
             break
         if action.type == "answer":
             end, answer, claimed = "answered", action.text or "", True
+            ended_with = "answer"
             break
         perform(device, action)
         repeats = repeats + 1 if action == last_action else 1
@@ -211,15 +216,16 @@ def _play_once(
         if repeats >= config.repeat_limit:
             end = "repeated_action"
             break
-    return _outcome(play, end, answer, claimed, error)
+    return _outcome(play, end, ended_with or end, answer, claimed, error)
 
 
 def _outcome(
-    play: _Play, end: EndReason, answer: str | None, claimed: bool, error: str | None
+    play: _Play, end: EndReason, ended_with: str, answer: str | None, claimed: bool, error: str | None
 ) -> EpisodeOutcome:
     # The final screen: the one after the last action (terminate/answer leave the phone as it was).
     distances = list(play.distances)
     final = play.observations[-1]
+    before_final = play.observations[-2] if len(play.observations) > 1 else None
     if len(distances) == len(play.steps):  # ended without acting on the last screen seen
         distances.append(distances[-1])
     flags = error_recovery_flags(distances[: len(play.steps) + 1])
@@ -229,8 +235,10 @@ def _outcome(
         status="failed" if end == "policy_error" else "done",
         end_reason=end,
         final=final,
+        before_final=before_final,
         distances=tuple(distances),
         history=tuple(play.history),
+        ended_with=ended_with,
         answer=answer,
         claimed_success=claimed,
         error=error,

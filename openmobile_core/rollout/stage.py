@@ -46,6 +46,7 @@ class RolloutShardResult:
     interventions: int
     cost: float | None
     rewritten: int  # steps whose reasoning was rewritten in this call
+    rewrite_failed: int = 0  # sample steps whose rewrite failed (left for a rerun)
 
     def as_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -80,7 +81,7 @@ def rollout_tasks(
         written.append(
             _roll_one(store, repo, client, device, task, app_label, run_id, config, stable_timeout)
         )
-    rewritten = _rewrite_samples(client, store, repo, run_id, [t.id for t in tasks], config)
+    rewritten, rewrite_failed = _rewrite_samples(client, store, repo, run_id, [t.id for t in tasks], config)
     costs = [t.cost for t in written]
     return RolloutShardResult(
         app=app,
@@ -95,6 +96,7 @@ def rollout_tasks(
         interventions=sum(t.interventions for t in written),
         cost=None if any(c is None for c in costs) else float(sum(c for c in costs if c is not None)),
         rewritten=rewritten,
+        rewrite_failed=rewrite_failed,
     )
 
 
@@ -158,6 +160,8 @@ def _roll_one(
         final_pngs=_final_pngs(outcome),
         history=outcome.history,
         success_source=config.success_source,
+        ended_with=outcome.ended_with,
+        final_hierarchy_xml=outcome.final.hierarchy,
     )
     trajectory = _trajectory(tid, run_id, task, config, outcome, verdict, models)
     repo.replace(trajectory, outcome.steps)
@@ -165,7 +169,9 @@ def _roll_one(
 
 
 def _final_pngs(outcome: EpisodeOutcome) -> list[bytes]:
-    return [outcome.final.screenshot]
+    """The last two screens, oldest first (one when the episode ended on its first screen)."""
+    screens = [outcome.before_final, outcome.final]
+    return [o.screenshot for o in screens if o is not None]
 
 
 def _trajectory(
@@ -226,23 +232,26 @@ def _rewrite_samples(
     run_id: str,
     task_ids: Sequence[str],
     config: RolloutConfig,
-) -> int:
-    """Rewrite the reasoning of sample steps not rewritten yet (a rerun rewrites nothing twice)."""
+) -> tuple[int, int]:
+    """Rewrite the reasoning of sample steps not rewritten yet (a rerun rewrites nothing twice):
+    (rewritten, failed)."""
     if not config.rewrite_reasoning:
-        return 0
+        return 0, 0
     wanted = set(task_ids)
-    total = 0
+    total = failed = 0
     for trajectory in repo.trajectories(run_id, strategy=config.strategy, round=config.round):
         if trajectory.task_id not in wanted:
             continue
-        samples = sample_steps(trajectory, repo.steps(trajectory.id))
+        steps = repo.steps(trajectory.id)
+        samples = sample_steps(trajectory, steps)
         if not samples:
             continue
         # rewrite_steps skips the steps already rewritten by the configured rewriter.
-        rewrites = rewrite_steps(client, trajectory.instruction, samples, _screenshot(store))
+        rewrites = rewrite_steps(client, trajectory.instruction, samples, _screenshot(store), context=steps)
         repo.set_rewrites(rewrites)
         total += len(rewrites)
-    return total
+        failed += rewrites.failed
+    return total, failed
 
 
 def _screenshot(store: Store):

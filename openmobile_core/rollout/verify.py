@@ -76,11 +76,21 @@ def verify(
     final_pngs: Sequence[bytes],
     history: Sequence[str],
     success_source: str,
+    ended_with: str = "",
+    final_hierarchy_xml: str = "",
 ) -> Verdict:
     """Every signal of one finished episode, read off the device's final state (call before the
     device plays anything else)."""
     verified = checks_verdict(device, task.goal, answer)
-    judged, producer, call_ids, cost = judge_success(client, task, list(final_pngs), list(history), answer)
+    judged, producer, call_ids, cost = judge_success(
+        client,
+        task,
+        list(final_pngs),
+        list(history),
+        answer,
+        ended_with=ended_with,
+        final_hierarchy_xml=final_hierarchy_xml,
+    )
     source = choose_source(success_source, verified is not None)
     success = {"checks": verified, "judge": judged, "claimed": claimed}[source]
     return Verdict(

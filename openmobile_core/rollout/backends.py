@@ -48,9 +48,10 @@ class EpisodeBackends:
         expert = learner = monitor = None
         if "expert" in wanted:
             if self.client.is_offline("expert"):
+                sim = self._sim("expert")  # first: the real-device mistake is the likelier one
                 expert = OfflineExpert(
                     self._oracle("expert"),
-                    self._sim("expert"),
+                    sim,
                     seat_seed(self.task, strategy, cfg.round, "expert"),
                     cfg.expert_error_rate,
                 )
@@ -58,9 +59,10 @@ class EpisodeBackends:
                 expert = ModelPolicy(self.client, "expert", "expert")
         if "learner" in wanted:
             if self.client.is_offline("learner"):
+                sim = self._sim("learner")
                 learner = OfflineLearner(
                     self._oracle("learner"),
-                    self._sim("learner"),
+                    sim,
                     seat_seed(self.task, strategy, cfg.round, "learner"),
                     learner_error_rate(cfg),
                 )

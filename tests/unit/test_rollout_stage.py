@@ -81,21 +81,11 @@ def roll(store, device, tasks: dict[str, list[str]], config: RolloutConfig, **kw
     client = ModelClient(ModelsConfig(), store=store, run_id=RUN)
     results = []
     for app, ids in tasks.items():
-        results.append(
-            rollout_tasks(
-                store,
-                client,
-                device,
-                run_id=RUN,
-                app=app,
-                app_label=LABELS[app],
-                task_ids=ids,
-                config=config,
-                stable_timeout=2.0,
-                shard_id=f"rollout:{app}",
-                **kw,
-            )  # fmt: skip
-        )
+        one = rollout_tasks(
+            store, client, device, run_id=RUN, app=app, app_label=LABELS[app], task_ids=ids,
+            config=config, stable_timeout=2.0, shard_id=f"rollout:{app}", **kw,
+        )  # fmt: skip
+        results.append(one)
     return results
 
 

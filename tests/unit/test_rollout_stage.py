@@ -24,6 +24,7 @@ from openmobile_core.sim.apps import all_apps
 from openmobile_core.sim.phone import Phone
 from openmobile_core.store import Store
 from openmobile_core.store.records.producer import Producer
+from openmobile_core.store.records.rollout import TrajectoryRecord, trajectory_id
 from openmobile_core.store.records.tasks import TaskRecord
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.tasks import TaskRepo, task_id
@@ -242,3 +243,35 @@ def test_device_lost_on_every_attempt_fails_the_shard(data_dir: Path) -> None:
         with pytest.raises(DeviceDisconnectedError):
             roll(store, device, tasks, RolloutConfig(strategy="expert", episode_attempts=2))
         assert store.count("trajectories") == 0 and store.count("steps") == 0
+
+
+def _traj(task: str, strategy: str, **kw) -> TrajectoryRecord:
+    base = dict(
+        id=trajectory_id(RUN, task, strategy, 0), run_id=RUN, task_id=task, app="a", strategy=strategy,
+        round=0, status="done", instruction="i", seed=1, steps=4, end_reason="terminated",
+        expert_model="offline:planner", verified_success=False, success=False, success_source="checks",
+    )  # fmt: skip
+    return TrajectoryRecord(**{**base, **kw})
+
+
+def test_strategy_table_rows(data_dir: Path) -> None:
+    with Store(data_dir) as store:
+        repo = TrajectoryRepo(store)
+        for t in (
+            _traj("t1", "expert", success=True, verified_success=True, error_recoveries=1, cost=0.5),
+            _traj("t2", "expert", steps=6, cost=0.25),
+            _traj("t1", "error_intervention", error_recoveries=3, interventions=2, cost=None),
+            _traj("t3", "error_intervention", status="failed", end_reason="policy_error", success=None,
+                  verified_success=None),
+        ):  # fmt: skip
+            repo.replace(t, [])
+        table = strategy_table(repo, RUN)
+        assert [r["strategy"] for r in table] == ["expert", "error_intervention"]  # the paper's order
+        ex, ei = table
+        assert ex["trajectories"] == 2 and ex["success_rate"] == 0.5 and ex["verified_success_rate"] == 0.5
+        assert ex["er_per_trajectory"] == 0.5 and ex["steps_per_trajectory"] == 5 and ex["cost"] == 0.75
+        assert ei["failed"] == 1 and ei["success_rate"] == 0 and ei["verified"] == 1
+        assert ei["cost"] is None  # an unknown price is not summed away
+        only_t1 = strategy_table(repo, RUN, ["t1"])
+        assert [r["trajectories"] for r in only_t1] == [1, 1]
+        assert "error_intervention" in format_table(table)

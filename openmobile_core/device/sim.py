@@ -127,6 +127,11 @@ class SimDevice:
         self.phone.restore(phone_state)
         self._faults.setstate(fault_state)
 
+    def phone_state(self) -> bytes:
+        """The simulated phone's state alone (``Phone.snapshot()``), for the offline planner to copy
+        onto a private phone: reading it never changes the device."""
+        return self.phone.snapshot()
+
     def reset_app(self, package: str, seed: int | None = None) -> None:
         """A fresh phone seeded by ``seed`` (the episode's seed), so an exploration session or a rollout
         gives the same screens whichever device of the pool runs it."""

@@ -1,0 +1,454 @@
+"""The offline planner's search: enforced hill-climbing over a private simulated phone's states.
+
+A node is a phone state (``Phone.snapshot()``); its children are the phone after each candidate action
+(click / long-press an interactable element, type a goal value into the focused field, scroll, Back,
+the app's icon on the launcher), executed through the one actuation path on the private phone. From
+the current state a breadth-first search runs to the nearest state with a strictly better heuristic
+(more checks holding; then more goal values typed into fields; then more goal values on screen),
+and repeats from there until the goal holds (FF's enforced hill-climbing). The run's recorded
+transition graph is not used: the search only needs the phone's own snapshot/restore.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import pickle
+import re
+from collections import deque
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from openmobile_core.sim.checks import holds, spec_of
+from openmobile_core.sim.phone import LAUNCHER, START_TIME, Phone
+from openmobile_core.store.records.tasks import Goal
+from openmobile_core.ui.actions import Action
+from openmobile_core.ui.actuation import perform
+from openmobile_core.ui.element import UIElement
+from openmobile_core.ui.hierarchy import parse_hierarchy
+
+# Improvements of one state tried before the climb gives up on it.
+_ALTERNATIVES = 3
+_QUOTED = re.compile(r"'([^']{2,80})'")
+
+
+def norm(text: str) -> str:
+    """Texts as the planner compares them: case-folded, single-spaced, trimmed."""
+    return " ".join(text.lower().split())
+
+
+@dataclass(frozen=True, slots=True)
+class Candidate:
+    """One action the search may take on a state, with the one-line summary and the element's label."""
+
+    action: Action
+    summary: str
+    label: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanStep:
+    key: bytes  # the state the step is taken on
+    candidate: Candidate
+
+
+@dataclass(frozen=True, slots=True)
+class Typed:
+    """A string the search may type, with the words naming where it goes (the checker's parameter)."""
+
+    text: str
+    tags: frozenset[str]
+
+
+@dataclass(frozen=True, slots=True)
+class GoalSpec:
+    """What the search aims at and the strings it may type: the goal's checks and answer, the goal
+    values (from check arguments and the instruction's quoted names) and their typed renderings."""
+
+    app: str
+    app_label: str
+    goal: Goal
+    values: tuple[str, ...]  # normalised, to look for on screen and in fields
+    typed: tuple[Typed, ...]  # what may be typed into a focused empty field
+
+    @classmethod
+    def of(cls, app: str, app_label: str, goal: Goal, instruction: str = "") -> GoalSpec:
+        raw: list[str] = []
+        typed: list[tuple[str, set[str]]] = []
+        for check in goal.checks:
+            spec = spec_of(check.app, check.name)
+            names = [p.name for p in spec.params] if spec is not None else []
+            for i, arg in enumerate(check.args):
+                param = names[i] if i < len(names) else ""
+                tags = set(_words(param))
+                if not tags or tags & _GENERIC:  # "text", "value": the checker's name says which
+                    tags |= set(_words(check.name)) - _PLAIN
+                _collect(arg, tags, raw, typed)
+        for quoted in _QUOTED.findall(instruction):
+            _collect(quoted, set(), raw, typed)
+        values = tuple(dict.fromkeys(norm(v) for v in raw if norm(v)))
+        merged: dict[str, set[str]] = {}
+        for text, tags in typed:
+            if text.strip():
+                merged.setdefault(text, set()).update(tags)
+        return cls(app, app_label, goal, values, tuple(Typed(t, frozenset(g)) for t, g in merged.items()))
+
+
+# Words of checker names that say nothing about which field a value goes in.
+_PLAIN = frozenset(
+    {"is", "exists", "absent", "has", "in", "of", "the", "count", "with", "on", "to", "contains"}
+)
+_GENERIC = frozenset({"text", "value", "n", "level", "on"})
+
+
+def _words(text: str) -> list[str]:
+    return [w for w in re.split(r"[^a-z0-9]+", text.lower()) if w]
+
+
+def _collect(arg: Any, tags: set[str], raw: list[str], typed: list[tuple[str, set[str]]]) -> None:
+    if isinstance(arg, bool) or arg is None:
+        return
+    if isinstance(arg, list | tuple):
+        for item in arg:
+            _collect(item, tags, raw, typed)
+    elif isinstance(arg, int):
+        typed.extend((t, tags) for t in (str(arg), f"{arg:02d}", str(arg % 12 or 12)))
+    elif isinstance(arg, float):
+        texts = [f"{arg:.2f}", str(arg)] + ([str(int(arg))] if arg.is_integer() else [])
+        typed.extend((t, tags) for t in texts)
+        raw.append(f"{arg:.2f}")
+    elif isinstance(arg, str):
+        raw.append(arg)
+        typed.append((arg, tags))
+        if "/" in arg:  # a path: its folders and file name are what screens show
+            parts = [p for p in arg.split("/") if p]
+            raw.extend(parts)
+            typed.extend((p, tags) for p in parts)
+        words = arg.split()
+        if "name" in tags and 1 < len(words) <= 4:  # a person's name split over first/last fields
+            typed.append((words[0], tags | {"first", "given"}))
+            typed.append((" ".join(words[1:]), tags | {"last", "surname", "family"}))
+
+
+class PhoneActuator:
+    """The ``ui.actuation.Actuator`` over a bare ``Phone``, so the search acts through ``perform``."""
+
+    def __init__(self, phone: Phone) -> None:
+        self.phone = phone
+
+    def screen_size(self) -> tuple[int, int]:
+        from openmobile_core.sim import theme as T
+
+        return (T.WIDTH, T.HEIGHT)
+
+    def tap(self, x: int, y: int) -> None:
+        self.phone.tap(int(x), int(y))
+
+    def long_press(self, x: int, y: int, seconds: float = 1.0) -> None:
+        self.phone.long_press(int(x), int(y))
+
+    def swipe(self, x1: int, y1: int, x2: int, y2: int, seconds: float = 0.3) -> None:
+        self.phone.swipe(int(x1), int(y1), int(x2), int(y2))
+
+    def type_text(self, text: str) -> None:
+        self.phone.type_text(text)
+
+    def press_key(self, key: str) -> None:
+        self.phone.press_key(key)
+
+
+def state_key(phone: Phone) -> bytes:
+    """The phone's state without the clock and input counter that tick on every input (call after
+    composing a frame: composing settles focus and form defaults). Pickled without the memo, so that
+    equal states give equal bytes however their objects happen to be shared (a restored state and
+    one reached by live input share strings differently)."""
+    steady = dataclasses.replace(phone.s, clock=START_TIME, inputs=0)
+    buffer = io.BytesIO()
+    pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
+    pickler.fast = True
+    pickler.dump(steady)
+    return hashlib.sha1(buffer.getvalue()).digest()
+
+
+@dataclass(slots=True)
+class Node:
+    """A state the search reached: from ``parent`` by ``candidate`` (the root has a snapshot)."""
+
+    view: bytes  # what the screen shows plus the checks holding: the search's duplicate test
+    score: tuple[int, ...]
+    done: bool
+    elements: tuple[UIElement, ...]
+    package: str
+    parent: Node | None = None
+    candidate: Candidate | None = None
+    snapshot: bytes | None = None
+    depth: int = 0
+
+    def path(self) -> list[Candidate]:
+        out: list[Candidate] = []
+        node: Node | None = self
+        while node is not None and node.candidate is not None:
+            out.append(node.candidate)
+            node = node.parent
+        return out[::-1]
+
+
+class Search:
+    """Plans on a private phone; one instance per goal (it holds the goal's heuristic)."""
+
+    def __init__(self, spec: GoalSpec, phone: Phone | None = None) -> None:
+        self.spec = spec
+        self.phone = phone or Phone(seed=0)
+        self.actuator = PhoneActuator(self.phone)
+        self.size = self.actuator.screen_size()
+        self.generated = 0  # nodes evaluated over this instance's life (for the per-step cost)
+
+    # evaluation ------------------------------------------------------------------------------------
+    def root(self, snapshot: bytes) -> Node:
+        self.phone.restore(snapshot)
+        node = self._evaluate(None, None)
+        node.snapshot = snapshot
+        return node
+
+    def _evaluate(self, parent: Node | None, candidate: Candidate | None) -> Node:
+        self.generated += 1
+        xml = self.phone.hierarchy()
+        elements = tuple(parse_hierarchy(xml))
+        goal = self.spec.goal
+        held = tuple(holds(c.app, c.name, c.args, self.phone) for c in goal.checks)
+        checks = sum(held)
+        if goal.answer is not None:
+            done = checks == len(goal.checks) and shows(elements, goal.answer)
+        else:
+            done = bool(goal.checks) and checks == len(goal.checks)
+        typed = sum(_fits(e, self.spec) for e in elements if e.is_editable and e.text)
+        screen = " \x1f ".join(norm(t) for e in elements for t in (e.text, e.content_desc) if t)
+        shown = sum(v in screen for v in self.spec.values)
+        package = self.phone.foreground_package()
+        score = (int(done), checks, typed, shown, int(package == self.spec.app))
+        frame = self.phone.frame()
+        view = hashlib.sha1(
+            f"{frame.state_id}\x1e{held}\x1e{self.phone.s.system_dialog is not None}\x1e".encode()
+            + xml.encode()
+        ).digest()
+        depth = parent.depth + 1 if parent is not None else 0
+        return Node(view, score, done, elements, package, parent, candidate, None, depth)
+
+    def child(self, parent: Node, candidate: Candidate) -> Node:
+        self.phone.restore(self.snapshot(parent))
+        perform(self.actuator, candidate.action)
+        return self._evaluate(parent, candidate)
+
+    def snapshot(self, node: Node) -> bytes:
+        """The node's phone state, replayed from its parent's the first time it is needed."""
+        if node.snapshot is None:
+            assert node.parent is not None and node.candidate is not None
+            self.phone.restore(self.snapshot(node.parent))
+            perform(self.actuator, node.candidate.action)
+            self.phone.hierarchy()
+            node.snapshot = self.phone.snapshot()
+        return node.snapshot
+
+    def key(self, node: Node) -> bytes:
+        self.phone.restore(self.snapshot(node))
+        self.phone.hierarchy()
+        return state_key(self.phone)
+
+    def candidates(self, node: Node) -> list[Candidate]:
+        return list(_candidates(node.elements, self.spec, self.size, node.package))
+
+    # search ----------------------------------------------------------------------------------------
+    def _bfs(self, start: Node, budget: list[int], accept) -> Iterator[Node]:
+        """Breadth-first from ``start``: every state ``accept`` takes, nearest first (they are not
+        expanded further), until ``budget[0]`` nodes are spent; states that look alike are expanded
+        once."""
+        seen = {start.view}
+        queue: deque[Node] = deque([start])
+        while queue:
+            node = queue.popleft()
+            for candidate in self.candidates(node):
+                if budget[0] <= 0:
+                    return
+                child = self.child(node, candidate)
+                budget[0] -= 1
+                if child.view in seen:
+                    continue
+                seen.add(child.view)
+                if accept(child):
+                    yield child
+                else:
+                    queue.append(child)
+
+    def plan(self, snapshot: bytes, budget: int) -> tuple[list[Candidate], Node] | None:
+        """Enforced hill-climbing from ``snapshot`` until the goal holds; None within ``budget`` nodes.
+        When a climb gets stuck it backtracks to the next-nearest improvement of the step before (a
+        search box holding the name looks like progress and can be a dead end)."""
+        box = [budget]
+        found = self._climb(self.root(snapshot), box, 0)
+        return found
+
+    def _climb(self, node: Node, box: list[int], level: int) -> tuple[list[Candidate], Node] | None:
+        if node.done:
+            return [], node
+        tries = 0
+        for better in self._bfs(node, box, lambda n, s=node.score: n.score > s):
+            rest = self._climb(self._rebase(better), box, level + 1)
+            if rest is not None:
+                return better.path() + rest[0], rest[1]
+            tries += 1
+            if tries >= _ALTERNATIVES or box[0] <= 0:
+                break
+        return None
+
+    def _rebase(self, node: Node) -> Node:
+        """``node`` as a new root (its snapshot materialised, its ancestors dropped)."""
+        snap = self.snapshot(node)
+        return Node(node.view, node.score, node.done, node.elements, node.package, None, None, snap, 0)
+
+    def reach(
+        self, snapshot: bytes, known: dict[bytes, set[bytes]], budget: int
+    ) -> tuple[list[Candidate], bytes] | None:
+        """Breadth-first from ``snapshot`` to a state of a known plan (``known``: view digest → the
+        exact keys with that view): the actions and that state's key. Only a state whose view matches
+        pays for its exact key."""
+        hit: list[bytes] = []
+
+        def accept(node: Node) -> bool:
+            keys = known.get(node.view)
+            if keys:
+                k = self.key(node)
+                if k in keys:
+                    hit.append(k)
+                    return True
+            return False
+
+        start = self.root(snapshot)
+        if accept(start):
+            return [], hit[0]
+        found = next(self._bfs(start, [budget], accept), None)
+        if found is None:
+            return None
+        return found.path(), hit[-1]
+
+    def trace(self, snapshot: bytes, path: list[Candidate]) -> list[tuple[bytes, bytes]]:
+        """The (exact key, view digest) of every state along ``path`` from ``snapshot``, start first."""
+        node = self.root(snapshot)
+        out = [(self.key(node), node.view)]
+        for candidate in path:
+            node = self._rebase(self.child(node, candidate))
+            out.append((self.key(node), node.view))
+        return out
+
+
+def shows(elements: tuple[UIElement, ...] | list[UIElement], answer: str) -> bool:
+    """Whether the screen shows ``answer``: an element's text equal to it, or holding it as a whole
+    phrase when it is long enough not to match by chance."""
+    want = norm(answer)
+    if not want:
+        return False
+    for e in elements:
+        for text in (e.text, e.content_desc):
+            got = norm(text)
+            if got == want or (len(want) >= 4 and re.search(rf"(?<!\w){re.escape(want)}(?!\w)", got)):
+                return True
+    return False
+
+
+def element_label(element: UIElement, elements: tuple[UIElement, ...]) -> str:
+    """An element's name; for a row without text of its own, the texts drawn inside it."""
+    if element.text or element.content_desc:
+        return element.label
+    if element.is_editable and element.hint:
+        return element.hint
+    inner = [
+        e.text
+        for e in elements
+        if e.text and e.depth > element.depth and _within(e, element) and e is not element
+    ]
+    return " · ".join(inner[:2]) if inner else element.label
+
+
+def _within(inner: UIElement, outer: UIElement) -> bool:
+    a, b = inner.bounds, outer.bounds
+    return a.left >= b.left and a.right <= b.right and a.top >= b.top and a.bottom <= b.bottom
+
+
+def _candidates(
+    elements: tuple[UIElement, ...], spec: GoalSpec, size: tuple[int, int], package: str
+) -> Iterator[Candidate]:
+    seen: set[tuple[str, tuple[int, int]]] = set()
+    if package == LAUNCHER:
+        # From the launcher only the task's app is worth opening.
+        for e in elements:
+            if e.is_interactable and norm(e.label) == norm(spec.app_label):
+                yield Candidate(
+                    Action.from_pixels("click", size, xy=e.bounds.center), f"Open '{e.label}'", e.label
+                )
+                break
+        return
+    focused = next((e for e in elements if e.is_editable and e.focused), None)
+    if focused is not None and not focused.text:
+        for text in _to_type(focused, elements, spec):
+            yield Candidate(Action.type_text(text), f"Type '{text}'", focused.hint or focused.label)
+    for e in elements:
+        if not e.is_interactable or e.class_name.endswith("KeyboardView"):
+            continue
+        xy = e.bounds.center
+        label = element_label(e, elements)
+        if (e.clickable or e.checkable or e.is_editable) and ("click", xy) not in seen:
+            seen.add(("click", xy))
+            yield Candidate(Action.from_pixels("click", size, xy=xy), f"Click '{label}'", label)
+        if e.long_clickable and not e.is_editable and ("long", xy) not in seen:
+            seen.add(("long", xy))
+            yield Candidate(Action.from_pixels("long_press", size, xy=xy), f"Long-press '{label}'", label)
+    for e in elements:
+        if e.scrollable and e.bounds.height > 300:
+            b = e.bounds
+            x = b.center[0]
+            low, high = b.top + b.height * 3 // 4, b.top + b.height // 4
+            yield Candidate(
+                Action.from_pixels("swipe", size, xy=(x, low), xy2=(x, high)), "Scroll down", label_of(e)
+            )
+            yield Candidate(
+                Action.from_pixels("swipe", size, xy=(x, high), xy2=(x, low)), "Scroll up", label_of(e)
+            )
+            break
+    if focused is not None:
+        yield Candidate(Action.system_button("Enter"), "Press Enter", focused.label)
+    yield Candidate(Action.system_button("Back"), "Back", "")
+    if package != spec.app:
+        yield Candidate(Action.system_button("Home"), "Home", "")
+
+
+def _field_words(field: UIElement) -> set[str]:
+    words = set(_words(field.resource_id.rsplit("/", 1)[-1])) | set(_words(field.hint))
+    return words | set(_words(field.content_desc))
+
+
+def _fits(field: UIElement, spec: GoalSpec) -> bool:
+    """Whether the field holds a goal string meant for it (its parameter words name the field): a
+    query typed into a search box is not progress by itself."""
+    text = norm(field.text)
+    return any(norm(t.text) == text for t in _meant_for(_field_words(field), spec.typed))
+
+
+def _meant_for(words: set[str], typed: tuple[Typed, ...] | list[Typed]) -> list[Typed]:
+    """The strings whose parameter words overlap the field's most (none when nothing overlaps)."""
+    overlap = [(len(t.tags & words), t) for t in typed]
+    best = max((n for n, _ in overlap), default=0)
+    return [t for n, t in overlap if n == best and n > 0]
+
+
+def _to_type(field: UIElement, elements: tuple[UIElement, ...], spec: GoalSpec) -> list[str]:
+    """The goal strings for an empty focused field: those whose parameter words name the field (its
+    id, hint or label), else all of them; never one another field already holds."""
+    filled = {norm(e.text) for e in elements if e.is_editable and e.text}
+    free = [t for t in spec.typed if norm(t.text) not in filled]
+    fitting = [t.text for t in _meant_for(_field_words(field), free)]
+    return fitting or [t.text for t in free]
+
+
+def label_of(element: UIElement) -> str:
+    return element.label or "list"

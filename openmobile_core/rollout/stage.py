@@ -102,19 +102,15 @@ def rollout_tasks(
 
 def _load(repo: TaskRepo, run_id: str, app: str, task_ids: Sequence[str]) -> list[TaskRecord]:
     """The shard's tasks in the given order; unknown, foreign or unaccepted ids are a clear error."""
-    tasks, bad = [], []
-    for tid in dict.fromkeys(task_ids):
-        task = repo.task(tid)
-        if task is None or task.run_id != run_id or task.app != app or task.status != "accepted":
-            bad.append(tid)
-        else:
-            tasks.append(task)
+    accepted = {t.id: t for t in repo.tasks(run_id, app=app, status="accepted")}
+    wanted = list(dict.fromkeys(task_ids))
+    bad = [tid for tid in wanted if tid not in accepted]
     if bad:
         raise ConfigError(
             f"rollout of {app} in run {run_id}: {len(bad)} task id(s) are not accepted tasks of that app "
             f"and run: {', '.join(bad[:5])}"
         )
-    return tasks
+    return [accepted[tid] for tid in wanted]
 
 
 def _roll_one(

@@ -33,6 +33,9 @@ from openmobile_core.synthesis.goals import validate_goal
 RUN = "r1"
 LABELS = {a.package: a.label for a in all_apps()}
 PLANTER = Producer("offline", "offline:recipes", "task_synthesis", "1")
+# The planner's node budget per search, the same for every strategy (so the comparison stays fair);
+# below the default to bound the test's time: a learner's detour costs a fresh search.
+BUDGET = 800
 
 
 def plant_tasks(store: Store, per_app: int, apps=tuple(MODULES)) -> dict[str, list[str]]:
@@ -99,6 +102,7 @@ def rows(store: Store) -> tuple[list, list]:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1200)  # ~2.5 min of CPU; the margin is for a loaded machine
 def test_four_strategies_measure_the_papers_ordering(data_dir: Path, capsys) -> None:
     with Store(data_dir) as store:
         tasks = plant_tasks(store, per_app=5)
@@ -106,7 +110,7 @@ def test_four_strategies_measure_the_papers_ordering(data_dir: Path, capsys) -> 
         assert len(ids) >= 40
         device = SimDevice("sim-0", seed=11)
         for strategy in ("expert", "self_evolution", "random_switch", "error_intervention"):
-            results = roll(store, device, tasks, RolloutConfig(strategy=strategy))
+            results = roll(store, device, tasks, RolloutConfig(strategy=strategy, planner_budget=BUDGET))
             assert sum(r.played for r in results) == len(ids)
         table = {r["strategy"]: r for r in strategy_table(TrajectoryRepo(store), RUN, ids)}
         with capsys.disabled():
@@ -133,7 +137,7 @@ def test_four_strategies_measure_the_papers_ordering(data_dir: Path, capsys) -> 
         for s in repo.steps(expert_ok[0].id):
             assert s.rewritten_thought and s.rewrite_producer is not None and s.rewrite_producer.is_offline
         # A second run skips every task and rewrites nothing again.
-        again = roll(store, device, tasks, RolloutConfig(strategy="expert"))
+        again = roll(store, device, tasks, RolloutConfig(strategy="expert", planner_budget=BUDGET))
         assert sum(r.played for r in again) == 0 and sum(r.skipped for r in again) == len(ids)
         assert sum(r.rewritten for r in again) == 0
 
@@ -168,7 +172,7 @@ class _Dying:
 @pytest.mark.slow
 def test_killed_shard_reruns_to_the_same_rows(tmp_path: Path, monkeypatch) -> None:
     apps = ("com.android.settings", "org.tasks")
-    config = RolloutConfig(strategy="error_intervention")
+    config = RolloutConfig(strategy="error_intervention", planner_budget=BUDGET)
     with Store(tmp_path / "clean") as store:
         tasks = plant_tasks(store, per_app=4, apps=apps)
         roll(store, SimDevice(seed=5), tasks, config)

@@ -13,6 +13,7 @@ import random
 from dataclasses import dataclass
 
 from openmobile_core.device.sim import SimDevice
+from openmobile_core.errors import HierarchyParseError
 from openmobile_core.rollout.planner import GoalOracle, PlannedStep
 from openmobile_core.rollout.policy import MonitorOutcome, MonitorView, Proposal, StepView
 from openmobile_core.rollout.search import element_label
@@ -51,7 +52,7 @@ def _targets(view: StepView) -> list[tuple[UIElement, str]]:
     """The interactable elements of the observed screen (not the keyboard) with their labels."""
     try:
         elements = tuple(parse_hierarchy(view.observation.hierarchy))
-    except Exception:  # noqa: BLE001 - a malformed dump leaves only Back as a mistake
+    except HierarchyParseError:  # a malformed dump leaves only Back as a mistake
         return []
     return [
         (e, element_label(e, elements))

@@ -100,7 +100,7 @@ class GoalOracle:
         """Remaining plan length from the device's state: 0 when the goal holds (an answer task: 1
         while the answer is still to be given); None when no plan was found within the budget."""
         with self._book.lock:
-            key, remaining = self._lookup(device.phone_state())
+            _, remaining = self._lookup(device.phone_state())
         if remaining is None:
             return None
         return remaining + (1 if self.task.goal.answer is not None else 0)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from openmobile_core.sim.checks import holds, spec_of
-from openmobile_core.sim.phone import LAUNCHER, START_TIME, Phone
+from openmobile_core.sim.phone import LAUNCHER, START_TIME, SYSTEM, Phone
 from openmobile_core.store.records.tasks import Goal
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.actuation import perform
@@ -204,13 +204,31 @@ class Search:
         self.actuator = PhoneActuator(self.phone)
         self.size = self.actuator.screen_size()
         self.generated = 0  # nodes evaluated over this instance's life (for the per-step cost)
+        self._kept = frozenset({spec.app, LAUNCHER, SYSTEM})
+        # The other apps' states of the current root: the search never drives those apps (it opens
+        # only the task's app), so its snapshots leave them out and share them, which makes a
+        # restore several times cheaper.
+        self._shared: dict[str, Any] = {}
 
     # evaluation ------------------------------------------------------------------------------------
     def root(self, snapshot: bytes) -> Node:
+        """Evaluate a full phone state (``Phone.snapshot()``) as the start of a search."""
         self.phone.restore(snapshot)
+        self._shared = {p: st for p, st in self.phone.s.apps.items() if p not in self._kept}
         node = self._evaluate(None, None)
-        node.snapshot = snapshot
+        node.snapshot = self._light()
         return node
+
+    def _light(self) -> bytes:
+        apps = {p: (None if p in self._shared else st) for p, st in self.phone.s.apps.items()}
+        steady = dataclasses.replace(self.phone.s, apps=apps)
+        return pickle.dumps(steady, protocol=pickle.HIGHEST_PROTOCOL)
+
+    def _restore(self, light: bytes) -> None:
+        state = pickle.loads(light)
+        state.apps.update(self._shared)
+        self.phone.s = state
+        self.phone.set_app_state(self.spec.app, state.apps[self.spec.app])  # marks the frame stale
 
     def _evaluate(self, parent: Node | None, candidate: Candidate | None) -> Node:
         self.generated += 1
@@ -224,7 +242,10 @@ class Search:
         else:
             done = bool(goal.checks) and checks == len(goal.checks)
         typed = sum(_fits(e, self.spec) for e in elements if e.is_editable and e.text)
-        screen = " \x1f ".join(norm(t) for e in elements for t in (e.text, e.content_desc) if t)
+        # What the screen shows, not what was typed: a name in a search box is not the name found.
+        screen = " \x1f ".join(
+            norm(t) for e in elements if not e.is_editable for t in (e.text, e.content_desc) if t
+        )
         shown = sum(v in screen for v in self.spec.values)
         package = self.phone.foreground_package()
         score = (int(done), checks, typed, shown, int(package == self.spec.app))
@@ -237,7 +258,7 @@ class Search:
         return Node(view, score, done, elements, package, parent, candidate, None, depth)
 
     def child(self, parent: Node, candidate: Candidate) -> Node:
-        self.phone.restore(self.snapshot(parent))
+        self._restore(self.snapshot(parent))
         perform(self.actuator, candidate.action)
         return self._evaluate(parent, candidate)
 
@@ -245,18 +266,20 @@ class Search:
         """The node's phone state, replayed from its parent's the first time it is needed."""
         if node.snapshot is None:
             assert node.parent is not None and node.candidate is not None
-            self.phone.restore(self.snapshot(node.parent))
+            self._restore(self.snapshot(node.parent))
             perform(self.actuator, node.candidate.action)
             self.phone.hierarchy()
-            node.snapshot = self.phone.snapshot()
+            node.snapshot = self._light()
         return node.snapshot
 
     def key(self, node: Node) -> bytes:
-        self.phone.restore(self.snapshot(node))
+        self._restore(self.snapshot(node))
         self.phone.hierarchy()
         return state_key(self.phone)
 
     def candidates(self, node: Node) -> list[Candidate]:
+        if node.package not in self._kept:
+            return []  # another app in front: the search does not drive it (its state is shared)
         return list(_candidates(node.elements, self.spec, self.size, node.package))
 
     # search ----------------------------------------------------------------------------------------
@@ -286,18 +309,17 @@ class Search:
         When a climb gets stuck it backtracks to the next-nearest improvement of the step before (a
         search box holding the name looks like progress and can be a dead end)."""
         box = [budget]
-        found = self._climb(self.root(snapshot), box, 0)
+        found = self._climb(self.root(snapshot), box)
         return found
 
-    def _climb(self, node: Node, box: list[int], level: int) -> tuple[list[Candidate], Node] | None:
+    def _climb(self, node: Node, box: list[int]) -> tuple[list[Candidate], Node] | None:
         if node.done:
             return [], node
-        tries = 0
-        for better in self._bfs(node, box, lambda n, s=node.score: n.score > s):
-            rest = self._climb(self._rebase(better), box, level + 1)
+        improving = self._bfs(node, box, lambda n, s=node.score: n.score > s)
+        for tries, better in enumerate(improving, start=1):
+            rest = self._climb(self._rebase(better), box)
             if rest is not None:
                 return better.path() + rest[0], rest[1]
-            tries += 1
             if tries >= _ALTERNATIVES or box[0] <= 0:
                 break
         return None
@@ -427,11 +449,15 @@ def _field_words(field: UIElement) -> set[str]:
     return words | set(_words(field.content_desc))
 
 
-def _fits(field: UIElement, spec: GoalSpec) -> bool:
-    """Whether the field holds a goal string meant for it (its parameter words name the field): a
-    query typed into a search box is not progress by itself."""
+def _fits(field: UIElement, spec: GoalSpec) -> int:
+    """+1 when the field holds a goal string meant for it (its parameter words name the field), −1
+    when it holds something else though a goal string is meant for it (another contact's form), 0
+    otherwise: a query typed into a search box is not progress by itself."""
+    meant = _meant_for(_field_words(field), spec.typed)
+    if not meant:
+        return 0
     text = norm(field.text)
-    return any(norm(t.text) == text for t in _meant_for(_field_words(field), spec.typed))
+    return 1 if any(norm(t.text) == text for t in meant) else -1
 
 
 def _meant_for(words: set[str], typed: tuple[Typed, ...] | list[Typed]) -> list[Typed]:

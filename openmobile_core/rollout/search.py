@@ -242,9 +242,14 @@ class Search:
         else:
             done = bool(goal.checks) and checks == len(goal.checks)
         typed = sum(_fits(e, self.spec) for e in elements if e.is_editable and e.text)
-        # What the screen shows, not what was typed: a name in a search box is not the name found.
+        # What the screen shows, counting a form's fields but not a search box: a name typed into a
+        # query is not the name found (a field shows it when a goal value is meant for the field).
         screen = " \x1f ".join(
-            norm(t) for e in elements if not e.is_editable for t in (e.text, e.content_desc) if t
+            norm(t)
+            for e in elements
+            if not e.is_editable or _meant_for(_field_words(e), self.spec.typed)
+            for t in (e.text, e.content_desc)
+            if t
         )
         shown = sum(v in screen for v in self.spec.values)
         package = self.phone.foreground_package()
@@ -283,17 +288,19 @@ class Search:
         return list(_candidates(node.elements, self.spec, self.size, node.package))
 
     # search ----------------------------------------------------------------------------------------
-    def _bfs(self, start: Node, budget: list[int], accept) -> Iterator[Node]:
+    def _bfs(self, start: Node, budget: list[int], accept, cap: int | None = None) -> Iterator[Node]:
         """Breadth-first from ``start``: every state ``accept`` takes, nearest first (they are not
-        expanded further), until ``budget[0]`` nodes are spent; states that look alike are expanded
-        once."""
+        expanded further), until ``budget[0]`` nodes are spent (or ``cap`` by this search); states
+        that look alike are expanded once."""
         seen = {start.view}
         queue: deque[Node] = deque([start])
+        spent = 0
         while queue:
             node = queue.popleft()
             for candidate in self.candidates(node):
-                if budget[0] <= 0:
+                if budget[0] <= 0 or (cap is not None and spent >= cap):
                     return
+                spent += 1
                 child = self.child(node, candidate)
                 budget[0] -= 1
                 if child.view in seen:
@@ -315,7 +322,9 @@ class Search:
     def _climb(self, node: Node, box: list[int]) -> tuple[list[Candidate], Node] | None:
         if node.done:
             return [], node
-        improving = self._bfs(node, box, lambda n, s=node.score: n.score > s)
+        # A stuck climb may spend only part of what is left, so that backtracking has budget.
+        cap = max(box[0] * 2 // 3, min(box[0], 100))
+        improving = self._bfs(node, box, lambda n, s=node.score: n.score > s, cap)
         for tries, better in enumerate(improving, start=1):
             rest = self._climb(self._rebase(better), box)
             if rest is not None:

@@ -19,7 +19,9 @@ def recipe_task(app: str, intent: str, seed: int) -> EpisodeTask | None:
     recipe = next(r for r in recipes_for(app) if r.intent == intent)
     phone = Phone(seed=seed)
     label = phone.apps[app].label
-    draft = recipe.compose(RecipeCtx(app, label, phone.app_state(app), phone.now().date(), random.Random(seed)))
+    draft = recipe.compose(
+        RecipeCtx(app, label, phone.app_state(app), phone.now().date(), random.Random(seed))
+    )
     if draft is None:
         return None
     return EpisodeTask(f"{intent}:{seed}", app, label, draft.task, goal_of(app, draft), seed)

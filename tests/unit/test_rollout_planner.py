@@ -85,7 +85,9 @@ def test_a_wrong_action_raises_the_distance_and_back_undoes_it_cheaply():
     target = task.goal.checks[0].args[0]
     rows = [e for e in parse_hierarchy(device.hierarchy()) if e.resource_id.endswith("contact_row")]
     texts = {
-        e.bounds.center: " ".join(t.text for t in parse_hierarchy(device.hierarchy()) if t.text and _inside(t, e))
+        e.bounds.center: " ".join(
+            t.text for t in parse_hierarchy(device.hierarchy()) if t.text and _inside(t, e)
+        )
         for e in rows
     }
     other = next(xy for xy, text in texts.items() if target not in text)
@@ -123,7 +125,9 @@ def test_a_second_episode_of_the_same_task_pays_no_search():
 
 def test_an_unreachable_goal_gives_no_plan_and_no_distance():
     # A contact that does not exist cannot get a phone number (editing needs the contact).
-    goal = Goal((GoalCheck(CONTACTS, "contact_phone_is", ("Nobody Atall", "(000) 555-0000")),), status="valid")
+    goal = Goal(
+        (GoalCheck(CONTACTS, "contact_phone_is", ("Nobody Atall", "(000) 555-0000")),), status="valid"
+    )
     base = recipe_task(CONTACTS, "contacts.delete", 0)
     task = type(base)("nope", CONTACTS, base.app_label, "Give Nobody Atall a number.", goal, 0)
     oracle = GoalOracle(task, budget=60)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.rollout.policy import EpisodeTask
-from openmobile_core.rollout.search import Candidate, GoalSpec, Search, state_key
+from openmobile_core.rollout.search import Candidate, GoalSpec, Search
 from openmobile_core.ui.actions import Action
 
 # Nodes a search back onto a cached plan may spend before the oracle plans afresh.
@@ -126,16 +126,14 @@ class GoalOracle:
         with self._book.lock:
             search = self._book.search
             search.phone.restore(device.phone_state())
-            search.phone.hierarchy()
-            return state_key(search.phone)
+            return search.current_key()
 
     # the plan book -------------------------------------------------------------------------------
     def _lookup(self, snapshot: bytes) -> tuple[bytes, int | None]:
         book = self._book
         search = book.search
         search.phone.restore(snapshot)
-        search.phone.hierarchy()
-        key = state_key(search.phone)
+        key = search.current_key()
         if key in book.remaining:  # the cache hit: no evaluation of the state at all
             return key, book.remaining[key]
         if key in book.no_plan:

@@ -159,17 +159,28 @@ class PhoneActuator:
         self.phone.press_key(key)
 
 
-def state_key(phone: Phone) -> bytes:
+def state_key(phone: Phone, kept: frozenset[str] = frozenset()) -> bytes:
     """The phone's state without the clock and input counter that tick on every input (call after
-    composing a frame: composing settles focus and form defaults). Pickled without the memo, so that
-    equal states give equal bytes however their objects happen to be shared (a restored state and
-    one reached by live input share strings differently)."""
+    composing a frame: composing settles focus and form defaults).
+
+    Pickled without the memo, so that equal states give equal bytes however their objects happen to
+    be shared (a restored state and one reached by live input share strings differently). That is
+    several times slower, so with ``kept`` only those apps' states (the ones the search drives) get
+    it, the others are pickled plainly: an app nobody typed into keeps the sharing it was built with,
+    and a mismatch there costs a re-plan, never a wrong plan.
+    """
     steady = dataclasses.replace(phone.s, clock=START_TIME, inputs=0)
+    others = {}
+    if kept:
+        others = {p: st for p, st in steady.apps.items() if p not in kept}
+        steady.apps = {p: st for p, st in steady.apps.items() if p in kept}
     buffer = io.BytesIO()
     pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
     pickler.fast = True
     pickler.dump(steady)
-    return hashlib.sha1(buffer.getvalue()).digest()
+    digest = hashlib.sha1(buffer.getvalue())
+    digest.update(pickle.dumps(sorted(others.items()), protocol=pickle.HIGHEST_PROTOCOL))
+    return digest.digest()
 
 
 @dataclass(slots=True)
@@ -279,8 +290,12 @@ class Search:
 
     def key(self, node: Node) -> bytes:
         self._restore(self.snapshot(node))
+        return self.current_key()
+
+    def current_key(self) -> bytes:
+        """The exact key of the private phone's current state (composing its frame first)."""
         self.phone.hierarchy()
-        return state_key(self.phone)
+        return state_key(self.phone, self._kept)
 
     def candidates(self, node: Node) -> list[Candidate]:
         if node.package not in self._kept:

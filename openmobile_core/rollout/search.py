@@ -85,7 +85,13 @@ class GoalSpec:
                 tags = set(_words(param))
                 if not tags or tags & _GENERIC:  # "text", "value": the checker's name says which
                     tags |= set(_words(check.name)) - _PLAIN
+                entity = spec.entity if spec is not None else None
+                if entity is not None and entity.must_exist and param in entity.params:
+                    # The name of an entity that exists already is searched for, not entered into
+                    # a form: typing it is no progress (a check creating it tags it).
+                    tags = set()
                 _collect(arg, tags, raw, typed)
+            raw.extend(_clock_texts(names, check.args))
         for quoted in _QUOTED.findall(instruction):
             _collect(quoted, set(), raw, typed)
         values = tuple(dict.fromkeys(norm(v) for v in raw if norm(v)))
@@ -101,6 +107,15 @@ _PLAIN = frozenset(
     {"is", "exists", "absent", "has", "in", "of", "the", "count", "with", "on", "to", "contains"}
 )
 _GENERIC = frozenset({"text", "value", "n", "level", "on"})
+
+
+def _clock_texts(names: list[str], args: tuple[Any, ...]) -> list[str]:
+    """How a screen shows an (hour, minute) pair the checker names: 10:05 PM and 22:05."""
+    pairs = dict(zip(names, args, strict=False))
+    hour, minute = pairs.get("hour"), pairs.get("minute")
+    if not isinstance(hour, int) or not isinstance(minute, int):
+        return []
+    return [f"{hour % 12 or 12}:{minute:02d} {'AM' if hour < 12 else 'PM'}", f"{hour:02d}:{minute:02d}"]
 
 
 def _words(text: str) -> list[str]:
@@ -304,16 +319,23 @@ class Search:
 
     # search ----------------------------------------------------------------------------------------
     def _bfs(self, start: Node, budget: list[int], accept, cap: int | None = None) -> Iterator[Node]:
-        """Breadth-first from ``start``: every state ``accept`` takes, nearest first (they are not
-        expanded further), until ``budget[0]`` nodes are spent (or ``cap`` by this search); states
-        that look alike are expanded once."""
+        """Breadth-first from ``start``: every state ``accept`` takes, nearest first and the best
+        scoring first among those as near (they are not expanded further), until ``budget[0]`` nodes
+        are spent (or ``cap`` by this search); states that look alike are expanded once. Finishing
+        the depth of the first hit matters: deleting any alarm makes "14 alarms" hold, deleting the
+        right one makes both checks hold, at the same depth."""
         seen = {start.view}
         queue: deque[Node] = deque([start])
         spent = 0
+        hits: list[Node] = []
         while queue:
             node = queue.popleft()
+            if hits and node.depth >= hits[0].depth:
+                yield from sorted(hits, key=lambda n: n.score, reverse=True)
+                hits = []
             for candidate in self.candidates(node):
                 if budget[0] <= 0 or (cap is not None and spent >= cap):
+                    yield from sorted(hits, key=lambda n: n.score, reverse=True)
                     return
                 spent += 1
                 child = self.child(node, candidate)
@@ -322,9 +344,10 @@ class Search:
                     continue
                 seen.add(child.view)
                 if accept(child):
-                    yield child
+                    hits.append(child)
                 else:
                     queue.append(child)
+        yield from sorted(hits, key=lambda n: n.score, reverse=True)
 
     def plan(self, snapshot: bytes, budget: int) -> tuple[list[Candidate], Node] | None:
         """Enforced hill-climbing from ``snapshot`` until the goal holds; None within ``budget`` nodes.
@@ -408,11 +431,7 @@ def element_label(element: UIElement, elements: tuple[UIElement, ...]) -> str:
         return element.label
     if element.is_editable and element.hint:
         return element.hint
-    inner = [
-        e.text
-        for e in elements
-        if e.text and e.depth > element.depth and _within(e, element) and e is not element
-    ]
+    inner = [e.text for e in elements if e.text and e is not element and _within(e, element)]
     return " · ".join(inner[:2]) if inner else element.label
 
 

@@ -14,8 +14,9 @@ from collections import OrderedDict
 from dataclasses import dataclass, field
 
 from openmobile_core.device.sim import SimDevice
+from openmobile_core.rollout.goal_values import GoalSpec
 from openmobile_core.rollout.policy import EpisodeTask
-from openmobile_core.rollout.search import Candidate, GoalSpec, Search
+from openmobile_core.rollout.search import Candidate, Search
 from openmobile_core.ui.actions import Action
 
 # Nodes a search back onto a cached plan may spend before the oracle plans afresh.

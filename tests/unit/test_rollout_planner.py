@@ -11,8 +11,9 @@ import pytest
 
 from openmobile_core.llm.offline.recipes import MODULES, recipes_for
 from openmobile_core.rollout import planner
+from openmobile_core.rollout.goal_values import GoalSpec
 from openmobile_core.rollout.planner import GoalOracle
-from openmobile_core.rollout.search import GoalSpec, shows
+from openmobile_core.rollout.search import shows
 from openmobile_core.store.records.tasks import Goal, GoalCheck
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.actuation import perform

@@ -14,8 +14,9 @@ from collections import OrderedDict
 from dataclasses import dataclass, field
 
 from openmobile_core.device.sim import SimDevice
+from openmobile_core.rollout.goal_values import GoalSpec
 from openmobile_core.rollout.policy import EpisodeTask
-from openmobile_core.rollout.search import Candidate, GoalSpec, Search, state_key
+from openmobile_core.rollout.search import Candidate, Search
 from openmobile_core.ui.actions import Action
 
 # Nodes a search back onto a cached plan may spend before the oracle plans afresh.
@@ -100,7 +101,7 @@ class GoalOracle:
         """Remaining plan length from the device's state: 0 when the goal holds (an answer task: 1
         while the answer is still to be given); None when no plan was found within the budget."""
         with self._book.lock:
-            key, remaining = self._lookup(device.phone_state())
+            _, remaining = self._lookup(device.phone_state())
         if remaining is None:
             return None
         return remaining + (1 if self.task.goal.answer is not None else 0)
@@ -126,16 +127,14 @@ class GoalOracle:
         with self._book.lock:
             search = self._book.search
             search.phone.restore(device.phone_state())
-            search.phone.hierarchy()
-            return state_key(search.phone)
+            return search.current_key()
 
     # the plan book -------------------------------------------------------------------------------
     def _lookup(self, snapshot: bytes) -> tuple[bytes, int | None]:
         book = self._book
         search = book.search
         search.phone.restore(snapshot)
-        search.phone.hierarchy()
-        key = state_key(search.phone)
+        key = search.current_key()
         if key in book.remaining:  # the cache hit: no evaluation of the state at all
             return key, book.remaining[key]
         if key in book.no_plan:

@@ -4,9 +4,9 @@ A node is a phone state (``Phone.snapshot()``); its children are the phone after
 (click / long-press an interactable element, type a goal value into the focused field, scroll, Back,
 the app's icon on the launcher), executed through the one actuation path on the private phone. From
 the current state a breadth-first search runs to the nearest state with a strictly better heuristic
-(more checks holding; then more goal values typed into fields; then more goal values on screen),
-and repeats from there until the goal holds (FF's enforced hill-climbing). The run's recorded
-transition graph is not used: the search only needs the phone's own snapshot/restore.
+(more checks holding; then more goal values typed into the fields meant for them; then more goal
+values on screen), and repeats from there until the goal holds (FF's enforced hill-climbing). The
+run's recorded transition graph is not used: the search only needs the phone's own snapshot/restore.
 """
 
 from __future__ import annotations
@@ -21,9 +21,10 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
-from openmobile_core.sim.checks import holds, spec_of
-from openmobile_core.sim.phone import LAUNCHER, START_TIME, Phone
-from openmobile_core.store.records.tasks import Goal
+from openmobile_core.rollout.goal_values import GoalSpec, field_words, fits, meant_for, norm, to_type
+from openmobile_core.sim import theme as T
+from openmobile_core.sim.checks import holds
+from openmobile_core.sim.phone import LAUNCHER, START_TIME, SYSTEM, Phone
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.actuation import perform
 from openmobile_core.ui.element import UIElement
@@ -31,12 +32,6 @@ from openmobile_core.ui.hierarchy import parse_hierarchy
 
 # Improvements of one state tried before the climb gives up on it.
 _ALTERNATIVES = 3
-_QUOTED = re.compile(r"'([^']{2,80})'")
-
-
-def norm(text: str) -> str:
-    """Texts as the planner compares them: case-folded, single-spaced, trimmed."""
-    return " ".join(text.lower().split())
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,90 +43,6 @@ class Candidate:
     label: str = ""
 
 
-@dataclass(frozen=True, slots=True)
-class PlanStep:
-    key: bytes  # the state the step is taken on
-    candidate: Candidate
-
-
-@dataclass(frozen=True, slots=True)
-class Typed:
-    """A string the search may type, with the words naming where it goes (the checker's parameter)."""
-
-    text: str
-    tags: frozenset[str]
-
-
-@dataclass(frozen=True, slots=True)
-class GoalSpec:
-    """What the search aims at and the strings it may type: the goal's checks and answer, the goal
-    values (from check arguments and the instruction's quoted names) and their typed renderings."""
-
-    app: str
-    app_label: str
-    goal: Goal
-    values: tuple[str, ...]  # normalised, to look for on screen and in fields
-    typed: tuple[Typed, ...]  # what may be typed into a focused empty field
-
-    @classmethod
-    def of(cls, app: str, app_label: str, goal: Goal, instruction: str = "") -> GoalSpec:
-        raw: list[str] = []
-        typed: list[tuple[str, set[str]]] = []
-        for check in goal.checks:
-            spec = spec_of(check.app, check.name)
-            names = [p.name for p in spec.params] if spec is not None else []
-            for i, arg in enumerate(check.args):
-                param = names[i] if i < len(names) else ""
-                tags = set(_words(param))
-                if not tags or tags & _GENERIC:  # "text", "value": the checker's name says which
-                    tags |= set(_words(check.name)) - _PLAIN
-                _collect(arg, tags, raw, typed)
-        for quoted in _QUOTED.findall(instruction):
-            _collect(quoted, set(), raw, typed)
-        values = tuple(dict.fromkeys(norm(v) for v in raw if norm(v)))
-        merged: dict[str, set[str]] = {}
-        for text, tags in typed:
-            if text.strip():
-                merged.setdefault(text, set()).update(tags)
-        return cls(app, app_label, goal, values, tuple(Typed(t, frozenset(g)) for t, g in merged.items()))
-
-
-# Words of checker names that say nothing about which field a value goes in.
-_PLAIN = frozenset(
-    {"is", "exists", "absent", "has", "in", "of", "the", "count", "with", "on", "to", "contains"}
-)
-_GENERIC = frozenset({"text", "value", "n", "level", "on"})
-
-
-def _words(text: str) -> list[str]:
-    return [w for w in re.split(r"[^a-z0-9]+", text.lower()) if w]
-
-
-def _collect(arg: Any, tags: set[str], raw: list[str], typed: list[tuple[str, set[str]]]) -> None:
-    if isinstance(arg, bool) or arg is None:
-        return
-    if isinstance(arg, list | tuple):
-        for item in arg:
-            _collect(item, tags, raw, typed)
-    elif isinstance(arg, int):
-        typed.extend((t, tags) for t in (str(arg), f"{arg:02d}", str(arg % 12 or 12)))
-    elif isinstance(arg, float):
-        texts = [f"{arg:.2f}", str(arg)] + ([str(int(arg))] if arg.is_integer() else [])
-        typed.extend((t, tags) for t in texts)
-        raw.append(f"{arg:.2f}")
-    elif isinstance(arg, str):
-        raw.append(arg)
-        typed.append((arg, tags))
-        if "/" in arg:  # a path: its folders and file name are what screens show
-            parts = [p for p in arg.split("/") if p]
-            raw.extend(parts)
-            typed.extend((p, tags) for p in parts)
-        words = arg.split()
-        if "name" in tags and 1 < len(words) <= 4:  # a person's name split over first/last fields
-            typed.append((words[0], tags | {"first", "given"}))
-            typed.append((" ".join(words[1:]), tags | {"last", "surname", "family"}))
-
-
 class PhoneActuator:
     """The ``ui.actuation.Actuator`` over a bare ``Phone``, so the search acts through ``perform``."""
 
@@ -139,8 +50,6 @@ class PhoneActuator:
         self.phone = phone
 
     def screen_size(self) -> tuple[int, int]:
-        from openmobile_core.sim import theme as T
-
         return (T.WIDTH, T.HEIGHT)
 
     def tap(self, x: int, y: int) -> None:
@@ -159,17 +68,28 @@ class PhoneActuator:
         self.phone.press_key(key)
 
 
-def state_key(phone: Phone) -> bytes:
+def state_key(phone: Phone, kept: frozenset[str] = frozenset()) -> bytes:
     """The phone's state without the clock and input counter that tick on every input (call after
-    composing a frame: composing settles focus and form defaults). Pickled without the memo, so that
-    equal states give equal bytes however their objects happen to be shared (a restored state and
-    one reached by live input share strings differently)."""
+    composing a frame: composing settles focus and form defaults).
+
+    Pickled without the memo, so that equal states give equal bytes however their objects happen to
+    be shared (a restored state and one reached by live input share strings differently). That is
+    several times slower, so with ``kept`` only those apps' states (the ones the search drives) get
+    it, the others are pickled plainly: an app nobody typed into keeps the sharing it was built with,
+    and a mismatch there costs a re-plan, never a wrong plan.
+    """
     steady = dataclasses.replace(phone.s, clock=START_TIME, inputs=0)
+    others = {}
+    if kept:
+        others = {p: st for p, st in steady.apps.items() if p not in kept}
+        steady.apps = {p: st for p, st in steady.apps.items() if p in kept}
     buffer = io.BytesIO()
     pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
     pickler.fast = True
     pickler.dump(steady)
-    return hashlib.sha1(buffer.getvalue()).digest()
+    digest = hashlib.sha1(buffer.getvalue())
+    digest.update(pickle.dumps(sorted(others.items()), protocol=pickle.HIGHEST_PROTOCOL))
+    return digest.digest()
 
 
 @dataclass(slots=True)
@@ -204,13 +124,31 @@ class Search:
         self.actuator = PhoneActuator(self.phone)
         self.size = self.actuator.screen_size()
         self.generated = 0  # nodes evaluated over this instance's life (for the per-step cost)
+        self._kept = frozenset({spec.app, LAUNCHER, SYSTEM})
+        # The other apps' states of the current root: the search never drives those apps (it opens
+        # only the task's app), so its snapshots leave them out and share them, which makes a
+        # restore several times cheaper.
+        self._shared: dict[str, Any] = {}
 
     # evaluation ------------------------------------------------------------------------------------
     def root(self, snapshot: bytes) -> Node:
+        """Evaluate a full phone state (``Phone.snapshot()``) as the start of a search."""
         self.phone.restore(snapshot)
+        self._shared = {p: st for p, st in self.phone.s.apps.items() if p not in self._kept}
         node = self._evaluate(None, None)
-        node.snapshot = snapshot
+        node.snapshot = self._light()
         return node
+
+    def _light(self) -> bytes:
+        apps = {p: (None if p in self._shared else st) for p, st in self.phone.s.apps.items()}
+        steady = dataclasses.replace(self.phone.s, apps=apps)
+        return pickle.dumps(steady, protocol=pickle.HIGHEST_PROTOCOL)
+
+    def _restore(self, light: bytes) -> None:
+        state = pickle.loads(light)
+        state.apps.update(self._shared)
+        self.phone.s = state
+        self.phone.set_app_state(self.spec.app, state.apps[self.spec.app])  # marks the frame stale
 
     def _evaluate(self, parent: Node | None, candidate: Candidate | None) -> Node:
         self.generated += 1
@@ -223,8 +161,16 @@ class Search:
             done = checks == len(goal.checks) and shows(elements, goal.answer)
         else:
             done = bool(goal.checks) and checks == len(goal.checks)
-        typed = sum(_fits(e, self.spec) for e in elements if e.is_editable and e.text)
-        screen = " \x1f ".join(norm(t) for e in elements for t in (e.text, e.content_desc) if t)
+        typed = sum(fits(e, self.spec) for e in elements if e.is_editable and e.text)
+        # What the screen shows, counting a form's fields but not a search box: a name typed into a
+        # query is not the name found (a field shows it when a goal value is meant for the field).
+        screen = " \x1f ".join(
+            norm(t)
+            for e in elements
+            if not e.is_editable or meant_for(field_words(e), self.spec.typed)
+            for t in (e.text, e.content_desc)
+            if t
+        )
         shown = sum(v in screen for v in self.spec.values)
         package = self.phone.foreground_package()
         score = (int(done), checks, typed, shown, int(package == self.spec.app))
@@ -237,7 +183,7 @@ class Search:
         return Node(view, score, done, elements, package, parent, candidate, None, depth)
 
     def child(self, parent: Node, candidate: Candidate) -> Node:
-        self.phone.restore(self.snapshot(parent))
+        self._restore(self.snapshot(parent))
         perform(self.actuator, candidate.action)
         return self._evaluate(parent, candidate)
 
@@ -245,59 +191,76 @@ class Search:
         """The node's phone state, replayed from its parent's the first time it is needed."""
         if node.snapshot is None:
             assert node.parent is not None and node.candidate is not None
-            self.phone.restore(self.snapshot(node.parent))
+            self._restore(self.snapshot(node.parent))
             perform(self.actuator, node.candidate.action)
             self.phone.hierarchy()
-            node.snapshot = self.phone.snapshot()
+            node.snapshot = self._light()
         return node.snapshot
 
     def key(self, node: Node) -> bytes:
-        self.phone.restore(self.snapshot(node))
+        self._restore(self.snapshot(node))
+        return self.current_key()
+
+    def current_key(self) -> bytes:
+        """The exact key of the private phone's current state (composing its frame first)."""
         self.phone.hierarchy()
-        return state_key(self.phone)
+        return state_key(self.phone, self._kept)
 
     def candidates(self, node: Node) -> list[Candidate]:
+        if node.package not in self._kept:
+            return []  # another app in front: the search does not drive it (its state is shared)
         return list(_candidates(node.elements, self.spec, self.size, node.package))
 
     # search ----------------------------------------------------------------------------------------
-    def _bfs(self, start: Node, budget: list[int], accept) -> Iterator[Node]:
-        """Breadth-first from ``start``: every state ``accept`` takes, nearest first (they are not
-        expanded further), until ``budget[0]`` nodes are spent; states that look alike are expanded
-        once."""
+    def _bfs(self, start: Node, budget: list[int], accept, cap: int | None = None) -> Iterator[Node]:
+        """Breadth-first from ``start``: every state ``accept`` takes, nearest first and the best
+        scoring first among those as near (they are not expanded further), until ``budget[0]`` nodes
+        are spent (or ``cap`` by this search); states that look alike are expanded once. Finishing
+        the depth of the first hit matters: deleting any alarm makes "14 alarms" hold, deleting the
+        right one makes both checks hold, at the same depth."""
         seen = {start.view}
         queue: deque[Node] = deque([start])
+        spent = 0
+        hits: list[Node] = []
         while queue:
             node = queue.popleft()
+            if hits and node.depth >= hits[0].depth:
+                yield from sorted(hits, key=lambda n: n.score, reverse=True)
+                hits = []
             for candidate in self.candidates(node):
-                if budget[0] <= 0:
+                if budget[0] <= 0 or (cap is not None and spent >= cap):
+                    yield from sorted(hits, key=lambda n: n.score, reverse=True)
                     return
+                spent += 1
                 child = self.child(node, candidate)
                 budget[0] -= 1
                 if child.view in seen:
                     continue
                 seen.add(child.view)
                 if accept(child):
-                    yield child
+                    hits.append(child)
                 else:
                     queue.append(child)
+        yield from sorted(hits, key=lambda n: n.score, reverse=True)
 
     def plan(self, snapshot: bytes, budget: int) -> tuple[list[Candidate], Node] | None:
         """Enforced hill-climbing from ``snapshot`` until the goal holds; None within ``budget`` nodes.
         When a climb gets stuck it backtracks to the next-nearest improvement of the step before (a
         search box holding the name looks like progress and can be a dead end)."""
         box = [budget]
-        found = self._climb(self.root(snapshot), box, 0)
+        found = self._climb(self.root(snapshot), box)
         return found
 
-    def _climb(self, node: Node, box: list[int], level: int) -> tuple[list[Candidate], Node] | None:
+    def _climb(self, node: Node, box: list[int]) -> tuple[list[Candidate], Node] | None:
         if node.done:
             return [], node
-        tries = 0
-        for better in self._bfs(node, box, lambda n, s=node.score: n.score > s):
-            rest = self._climb(self._rebase(better), box, level + 1)
+        # A stuck climb may spend only part of what is left, so that backtracking has budget.
+        cap = max(box[0] * 2 // 3, min(box[0], 100))
+        improving = self._bfs(node, box, lambda n, s=node.score: n.score > s, cap)
+        for tries, better in enumerate(improving, start=1):
+            rest = self._climb(self._rebase(better), box)
             if rest is not None:
                 return better.path() + rest[0], rest[1]
-            tries += 1
             if tries >= _ALTERNATIVES or box[0] <= 0:
                 break
         return None
@@ -362,11 +325,7 @@ def element_label(element: UIElement, elements: tuple[UIElement, ...]) -> str:
         return element.label
     if element.is_editable and element.hint:
         return element.hint
-    inner = [
-        e.text
-        for e in elements
-        if e.text and e.depth > element.depth and _within(e, element) and e is not element
-    ]
+    inner = [e.text for e in elements if e.text and e is not element and _within(e, element)]
     return " · ".join(inner[:2]) if inner else element.label
 
 
@@ -390,7 +349,7 @@ def _candidates(
         return
     focused = next((e for e in elements if e.is_editable and e.focused), None)
     if focused is not None and not focused.text:
-        for text in _to_type(focused, elements, spec):
+        for text in to_type(focused, elements, spec):
             yield Candidate(Action.type_text(text), f"Type '{text}'", focused.hint or focused.label)
     for e in elements:
         if not e.is_interactable or e.class_name.endswith("KeyboardView"):
@@ -420,34 +379,6 @@ def _candidates(
     yield Candidate(Action.system_button("Back"), "Back", "")
     if package != spec.app:
         yield Candidate(Action.system_button("Home"), "Home", "")
-
-
-def _field_words(field: UIElement) -> set[str]:
-    words = set(_words(field.resource_id.rsplit("/", 1)[-1])) | set(_words(field.hint))
-    return words | set(_words(field.content_desc))
-
-
-def _fits(field: UIElement, spec: GoalSpec) -> bool:
-    """Whether the field holds a goal string meant for it (its parameter words name the field): a
-    query typed into a search box is not progress by itself."""
-    text = norm(field.text)
-    return any(norm(t.text) == text for t in _meant_for(_field_words(field), spec.typed))
-
-
-def _meant_for(words: set[str], typed: tuple[Typed, ...] | list[Typed]) -> list[Typed]:
-    """The strings whose parameter words overlap the field's most (none when nothing overlaps)."""
-    overlap = [(len(t.tags & words), t) for t in typed]
-    best = max((n for n, _ in overlap), default=0)
-    return [t for n, t in overlap if n == best and n > 0]
-
-
-def _to_type(field: UIElement, elements: tuple[UIElement, ...], spec: GoalSpec) -> list[str]:
-    """The goal strings for an empty focused field: those whose parameter words name the field (its
-    id, hint or label), else all of them; never one another field already holds."""
-    filled = {norm(e.text) for e in elements if e.is_editable and e.text}
-    free = [t for t in spec.typed if norm(t.text) not in filled]
-    fitting = [t.text for t in _meant_for(_field_words(field), free)]
-    return fitting or [t.text for t in free]
 
 
 def label_of(element: UIElement) -> str:

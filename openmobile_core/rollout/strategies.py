@@ -84,7 +84,9 @@ class ExpertOnly:
     def __init__(self, expert: Policy) -> None:
         self.expert = expert
 
-    def turn(self, view: StepView, observations, distances) -> Turn:
+    def turn(
+        self, view: StepView, observations: Sequence[Observation], distances: Sequence[int | None]
+    ) -> Turn:
         return Turn("expert", self.expert.propose(view))
 
 
@@ -94,7 +96,9 @@ class LearnerOnly:
     def __init__(self, learner: Policy) -> None:
         self.learner = learner
 
-    def turn(self, view: StepView, observations, distances) -> Turn:
+    def turn(
+        self, view: StepView, observations: Sequence[Observation], distances: Sequence[int | None]
+    ) -> Turn:
         return Turn("learner", self.learner.propose(view))
 
 
@@ -157,7 +161,9 @@ class RandomSwitch:
     def __init__(self, expert: Policy, learner: Policy, p: float, rng: random.Random) -> None:
         self.expert, self.learner, self.p, self.rng = expert, learner, p, rng
 
-    def turn(self, view: StepView, observations, distances) -> Turn:
+    def turn(
+        self, view: StepView, observations: Sequence[Observation], distances: Sequence[int | None]
+    ) -> Turn:
         expert = self.expert.propose(view)
         learner = self.learner.propose(view)
         if not disagree(expert.action, learner.action, view.observation):
@@ -189,7 +195,9 @@ class ErrorIntervention:
     def expert_keeps_control(self) -> bool:
         return 0 < self.max_interventions <= self.interventions
 
-    def turn(self, view: StepView, observations: Sequence[Observation], distances) -> Turn:
+    def turn(
+        self, view: StepView, observations: Sequence[Observation], distances: Sequence[int | None]
+    ) -> Turn:
         if self.expert_left > 0 or self.expert_keeps_control:
             self.expert_left = max(self.expert_left - 1, 0)
             return Turn("expert", self.expert.propose(view))

@@ -1,5 +1,5 @@
 """The stages that exist so far, chained: explore, build the memory of what was explored, synthesize
-tasks from that memory.
+tasks from that memory, roll the accepted tasks out (error-intervention switching by default).
 
 What ``openmobile run`` runs. A stage with failed shards stops the chain: the next stage would
 build on missing data (``openmobile rerun --failed`` completes them, then run again).
@@ -13,9 +13,12 @@ from prefect import flow
 
 from flows.explore import explore_flow
 from flows.memory import memory_flow
+from flows.rollout import accepted_tasks, rollout_flow
 from flows.synthesize import synthesize_flow
+from openmobile_core.config import Settings
 
-STAGES = ("explore", "memory", "synthesize")
+# Stage families in pipeline order (rollout's stages are ``rollout.<strategy>[.r<round>]``).
+STAGES = ("explore", "memory", "synthesize", "rollout")
 
 
 @flow(name="pipeline", log_prints=True)
@@ -25,9 +28,12 @@ def pipeline_flow(
     sessions_per_app: int | None = None,
     seed: int | None = None,
     config: dict[str, Any] | None = None,
+    rollout_strategy: str = "error_intervention",
+    rollout_limit: int | None = None,
 ) -> dict[str, Any]:
     """Run every stage in ``STAGES`` order as a subflow; returns ``{stage: summary}`` for the stages
-    that ran (a stage after one with failed shards is absent)."""
+    that ran (a stage after one with failed shards is absent). The rollout plays the first
+    ``rollout_limit`` accepted tasks per app (all when None) under ``rollout_strategy``."""
     summaries: dict[str, Any] = {}
     summaries["explore"] = explore_flow(
         run=run, apps=apps, sessions_per_app=sessions_per_app, seed=seed, config=config
@@ -38,4 +44,12 @@ def pipeline_flow(
     if summaries["memory"]["failed"]:
         return summaries
     summaries["synthesize"] = synthesize_flow(run=run, seed=seed, config=config)
+    if summaries["synthesize"]["failed"]:
+        return summaries
+    if not accepted_tasks(Settings.model_validate(config or {}), run):
+        print(f"run {run}: no accepted tasks, nothing to roll out")
+        return summaries
+    summaries["rollout"] = rollout_flow(
+        run=run, strategy=rollout_strategy, limit=rollout_limit, seed=seed, config=config
+    )
     return summaries

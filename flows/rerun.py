@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -12,6 +13,7 @@ from flows.entry import run_settings
 from flows.explore import explore_flow
 from flows.memory import memory_flow
 from flows.pipeline import STAGES
+from flows.rollout import rollout_flow
 from flows.synthesize import synthesize_flow
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -52,6 +54,34 @@ def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: d
         )
         for strategy, group in sorted(by_strategy.items())
     ]
+    return _merged(summaries)
+
+
+def _rerun_rollout(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any]) -> dict:
+    """Each failed shard again with its recorded strategy, round, task ids and rollout config (the
+    shards of one stage share a strategy and round; one flow per recorded rollout config)."""
+    by_config: dict[str, list[Shard]] = {}
+    for s in shards:
+        by_config.setdefault(json.dumps(s.params.get("rollout", {}), sort_keys=True), []).append(s)
+    summaries = [
+        rollout_flow(
+            run=run,
+            strategy=str(group[0].params["strategy"]),
+            round=int(group[0].params.get("round", 0)),
+            seed=seed,
+            config=config,
+            shard_params={_name(s): s.params for s in group},
+        )
+        for _, group in sorted(by_config.items())
+    ]
+    return _merged(summaries)
+
+
+def _name(shard: Shard) -> str:
+    return f"{shard.app}:{shard.slice}" if shard.slice else shard.app
+
+
+def _merged(summaries: list[dict[str, Any]]) -> dict[str, Any]:
     merged = summaries[0]
     for other in summaries[1:]:
         merged["done"].update(other["done"])
@@ -60,11 +90,23 @@ def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: d
     return merged
 
 
+# Keyed by stage family: a stage ``rollout.<strategy>[.r<round>]`` is rerun by ``rollout``.
 RERUNNERS: dict[str, Rerunner] = {
     "explore": _rerun_explore,
     "memory": _rerun_memory,
     "synthesize": _rerun_synthesize,
+    "rollout": _rerun_rollout,
 }
+
+
+def stage_family(stage: str) -> str:
+    """``rollout.error_intervention`` → ``rollout``; a plain stage is its own family."""
+    return stage.split(".", 1)[0]
+
+
+def _selected(stage: str, wanted: list[str] | None) -> bool:
+    """Whether ``stage`` is one of ``wanted`` (a family selects all its stages)."""
+    return wanted is None or any(stage == w or stage.startswith(f"{w}.") for w in wanted)
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,29 +115,41 @@ class RerunPlan:
     failed: dict[str, list[Shard]]  # stage → its failed shards, in pipeline order
 
 
-def plan_rerun(settings: Settings, run: str | None, seed: int | None = None) -> RerunPlan:
-    """Which shards a rerun re-submits; checks the run, its seed and that every stage can be rerun
-    before anything starts (``ConfigError`` otherwise)."""
+def plan_rerun(
+    settings: Settings, run: str | None, seed: int | None = None, stages: list[str] | None = None
+) -> RerunPlan:
+    """Which shards a rerun re-submits (only those of ``stages`` when given: a stage, or a family
+    such as ``rollout`` for all its strategies); checks the run, its seed and that every stage can
+    be rerun before anything starts (``ConfigError`` otherwise)."""
     runs = RunRepo(store_for(settings.data_dir))
     run = run or runs.latest_run()
     if run is None:
         raise ConfigError(f"no run in {settings.data_dir}")
     run_settings(settings, run, seed, must_exist=True)
-    shards = runs.shards(run_id=run, status="failed")
-    unknown = sorted({s.stage for s in shards} - set(RERUNNERS))
+    bad = [w for w in stages or [] if stage_family(w) not in STAGES]
+    if bad:
+        raise ConfigError(f"unknown stage(s) {', '.join(bad)}; stages are {', '.join(STAGES)}")
+    shards = [s for s in runs.shards(run_id=run, status="failed") if _selected(s.stage, stages)]
+    unknown = sorted({s.stage for s in shards if stage_family(s.stage) not in RERUNNERS})
     if unknown:
         raise ConfigError(f"cannot rerun stage(s) {', '.join(unknown)} yet")
-    failed = {stage: [s for s in shards if s.stage == stage] for stage in STAGES}
-    return RerunPlan(run, {stage: found for stage, found in failed.items() if found})
+    order = sorted({s.stage for s in shards}, key=lambda st: (STAGES.index(stage_family(st)), st))
+    return RerunPlan(run, {stage: [s for s in shards if s.stage == stage] for stage in order})
 
 
 @flow(name="rerun", log_prints=True)
-def rerun_flow(run: str | None = None, seed: int | None = None, config: dict[str, Any] | None = None) -> dict:
-    """Re-submit the failed shards of ``run`` (default: the latest); returns ``{stage: summary}``."""
+def rerun_flow(
+    run: str | None = None,
+    seed: int | None = None,
+    config: dict[str, Any] | None = None,
+    stages: list[str] | None = None,
+) -> dict:
+    """Re-submit the failed shards of ``run`` (default: the latest; only ``stages`` when given);
+    returns ``{stage: summary}``."""
     settings = Settings.model_validate(config or {})
-    plan = plan_rerun(settings, run, seed)
+    plan = plan_rerun(settings, run, seed, stages)
     summaries: dict[str, Any] = {}
     for stage, shards in plan.failed.items():
         print(f"re-submitting {len(shards)} failed {stage} shard(s) of run {plan.run}")
-        summaries[stage] = RERUNNERS[stage](plan.run, shards, seed, config or {})
+        summaries[stage] = RERUNNERS[stage_family(stage)](plan.run, shards, seed, config or {})
     return summaries

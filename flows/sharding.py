@@ -23,9 +23,16 @@ def honour_asked(app: str, recorded: dict[str, Any], asked: dict[str, Any]) -> d
     return asked
 
 
+def split_shard_name(name: str) -> tuple[str, str]:
+    """(app, slice) of a shard's name: its app, or ``app:slice`` for one slice of an app's work
+    (package names never hold a ':')."""
+    app, _, slice_ = name.partition(":")
+    return app, slice_
+
+
 @dataclass(frozen=True, slots=True)
 class ShardWork:
-    app: str
+    app: str  # the shard's name: its app, or ``app:slice``
     shard_id: str
     params: dict[str, Any]
 
@@ -54,7 +61,7 @@ def plan_shards(
     todo: list[ShardWork] = []
     skipped: list[str] = []
     for app, params in asked.items():
-        sid = shard_id(run, stage, app)
+        sid = shard_id(run, stage, *split_shard_name(app))
         existing = runs.shard(sid)
         if existing is None:
             todo.append(ShardWork(app, sid, dict(params)))
@@ -70,7 +77,8 @@ def plan_shards(
 def open_shards(runs: RunRepo, plan: ShardPlan) -> None:
     """Create the planned shards and record the params each is about to run with."""
     for work in plan.todo:
-        runs.ensure_shard(plan.run, plan.stage, work.app, params=work.params)
+        app, slice_ = split_shard_name(work.app)
+        runs.ensure_shard(plan.run, plan.stage, app, slice_, params=work.params)
         runs.set_params(work.shard_id, work.params)
 
 

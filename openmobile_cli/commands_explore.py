@@ -63,6 +63,12 @@ def register(app: typer.Typer) -> None:
         ctx: typer.Context,
         failed: Annotated[bool, typer.Option("--failed", help="re-submit only the failed shards")] = False,
         run: Annotated[str | None, typer.Option(help="run name (default: the latest run)")] = None,
+        stage: Annotated[
+            str | None,
+            typer.Option(
+                help="only these stages, comma-separated: a stage (rollout.expert) or a family (rollout)"
+            ),
+        ] = None,
     ) -> None:
         """Re-submit a run's failed shards as a new flow run, each with its own recorded parameters."""
         from flows.rerun import plan_rerun, rerun_flow
@@ -73,13 +79,16 @@ def register(app: typer.Typer) -> None:
         settings = context.settings()
         seed = context.explicit_seed()
         try:
-            plan = plan_rerun(settings, run, seed)
+            stages = [s.strip() for s in stage.split(",") if s.strip()] if stage else None
+            plan = plan_rerun(settings, run, seed, stages)
             if not plan.failed:
                 console.print(f"run {plan.run}: no failed shards")
                 return
-            for stage, shards in plan.failed.items():
-                console.print(f"re-submitting {len(shards)} failed {stage} shard(s) of run {plan.run}")
-            summaries = rerun_flow(run=plan.run, seed=seed, config=settings.model_dump(mode="json"))
+            for name, shards in plan.failed.items():
+                console.print(f"re-submitting {len(shards)} failed {name} shard(s) of run {plan.run}")
+            summaries = rerun_flow(
+                run=plan.run, seed=seed, config=settings.model_dump(mode="json"), stages=stages
+            )
         except OpenMobileError as exc:
             raise fail(exc, 1 if exc.transient else 2) from None
         any_failed = False

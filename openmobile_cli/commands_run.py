@@ -8,6 +8,7 @@ import typer
 from rich.table import Table
 
 from openmobile_cli.commands_memory import print_quality, quality_rows
+from openmobile_cli.commands_rollout import print_strategy_table
 from openmobile_cli.commands_synthesize import print_synthesis
 from openmobile_cli.context import console, ctx_of, fail, print_table, run_store
 from openmobile_cli.progress import follow
@@ -17,6 +18,10 @@ from openmobile_core.errors import OpenMobileError
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.memory import MemoryRepo
 
+# Tasks per app that `openmobile run` rolls out: enough for the strategy table, small enough that
+# `make run` stays a demo (docs/rollout.md).
+ROLLOUT_LIMIT = 3
+
 
 def register(app: typer.Typer) -> None:
     @app.command()
@@ -25,10 +30,14 @@ def register(app: typer.Typer) -> None:
         run: Annotated[str, typer.Option(help="run name")] = "demo",
         sessions: Annotated[int, typer.Option(help="exploration sessions per app")] = 2,
         devices: Annotated[str | None, typer.Option(help="device pool spec")] = None,
+        rollout_limit: Annotated[
+            int, typer.Option(help="accepted tasks per app rolled out (error_intervention)", min=1)
+        ] = ROLLOUT_LIMIT,
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
-        simulated phone, build its environment memory and synthesize tasks from it, with offline models
-        (no emulator, no API key)."""
+        simulated phone, build its environment memory, synthesize tasks from it and roll the first
+        accepted tasks of each app out with error-intervention switching, with offline models (no
+        emulator, no API key)."""
         from flows.explore import plan_explore
         from flows.pipeline import pipeline_flow
 
@@ -41,16 +50,21 @@ def register(app: typer.Typer) -> None:
             console.print(
                 f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
                 f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
-                f"(models: {_models(settings)}), then building its memory and synthesizing tasks"
+                f"(models: {_models(settings)}), then building its memory, synthesizing tasks and rolling "
+                f"out the first {rollout_limit} accepted task(s) per app (error_intervention)"
             )
             sessions_done = lambda: store.count("sessions", "run_id = ?", [run])  # noqa: E731
-            with follow(f"run {run}: explore, memory, synthesize", plan.sessions, sessions_done):
+            with follow(
+                f"run {run}: explore (then memory, synthesize, rollout)", plan.sessions, sessions_done
+            ):
                 summaries = pipeline_flow(
                     run=run,
                     apps=list(plan.labels),
                     sessions_per_app=sessions,
                     seed=seed,
                     config=settings.model_dump(mode="json"),
+                    rollout_strategy="error_intervention",
+                    rollout_limit=rollout_limit,
                 )
         except OpenMobileError as exc:
             raise fail(exc, 1 if exc.transient else 2) from None
@@ -93,6 +107,19 @@ def register(app: typer.Typer) -> None:
                 f"next: `openmobile tasks --run {run}`, `openmobile tasks show TASK_ID`; docs/synthesis.md"
             )
             report(summaries["synthesize"], "synthesize")
+        if "rollout" in summaries:
+            rolled = summaries["rollout"]
+            console.print(
+                f"\n[bold]rollout[/bold]: {len(rolled['task_ids'])} accepted task(s) played under "
+                f"{rolled['strategy']} (learner offline:noisy, expert offline:planner, monitor offline), "
+                "verified by the goal checks on the simulated phone"
+            )
+            print_strategy_table(settings, run, rolled["task_ids"])
+            console.print(
+                f"next: `openmobile trajectories --run {run}`, `openmobile trajectories show ID`, "
+                f"`openmobile rollout --run {run} --strategy expert`; docs/rollout.md"
+            )
+            report(rolled, rolled["stage"])
 
 
 def _models(settings: Settings) -> str:

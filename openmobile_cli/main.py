@@ -77,8 +77,8 @@ class GlobalOptionsGroup(TyperGroup):
 app = typer.Typer(
     cls=GlobalOptionsGroup,
     name="openmobile",
-    help="OpenMobile Factory: explore Android apps, build environment memory, synthesize tasks "
-    "(trajectory rollout and training-data export are planned).",
+    help="OpenMobile Factory: explore Android apps, build environment memory, synthesize tasks, "
+    "roll them out with policy switching (training-data export is planned).",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
@@ -183,6 +183,7 @@ def _register() -> None:
         commands_explore,
         commands_llm,
         commands_memory,
+        commands_rollout,
         commands_run,
         commands_sim,
         commands_synthesize,
@@ -195,6 +196,7 @@ def _register() -> None:
     commands_sim.register(app)
     commands_memory.register(app)
     commands_synthesize.register(app)
+    commands_rollout.register(app)
 
 
 _register()

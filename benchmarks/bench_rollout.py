@@ -26,7 +26,7 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from openmobile_core.config import ModelsConfig, RolloutConfig, SimConfig, SynthesisConfig
-from openmobile_core.device.sim import SimDevice
+from openmobile_core.device.sim import LATENCY, SimDevice
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.rollout.stage import rollout_tasks
 from openmobile_core.store import Store
@@ -34,12 +34,10 @@ from openmobile_core.store.tasks import TaskRepo
 from openmobile_core.synthesis.goals import resolve_goal
 from tests.unit.synthesis_helpers import CONTACTS, LABELS, RUN, build_run, synthesize
 
-# Device methods whose time is the device's own (every call of the Device protocol).
-DEVICE_CALLS = (
-    "screen_size", "screenshot", "hierarchy", "tap", "long_press", "swipe", "type_text", "press_key",
-    "launch_app", "stop_app", "foreground", "wait_until_stable", "snapshot", "restore", "reset_app",
-    "ground_truth",
-)  # fmt: skip
+# The device calls that have a latency (a real device's round trips), and the stability wait made of
+# them. Snapshot/restore of the simulator's state (the offline planner's search) is not device time:
+# a real device has no such call, so it counts as rollout overhead.
+DEVICE_CALLS = (*LATENCY, "wait_until_stable")
 
 
 class TimedDevice(SimDevice):

@@ -228,7 +228,7 @@ def rollout_flow(
     table = strategy_table(repo, run, list(plan.task_ids))
     if table:
         create_table_artifact(
-            table=table,
+            table=[_artifact_row(r) for r in table],
             key=artifact_key(FAMILY, run, "strategies"),
             description=f"rollout of run {run}: one row per strategy over the {plan.total} task(s) just rolled out",
         )
@@ -264,4 +264,27 @@ def _row(name: str, strategy: str, trajs: list[TrajectoryRecord], error: str | N
         "steps/traj": f"{sum(t.steps for t in trajs) / n:.1f}" if n else "",
         "cost": f"{sum(costs):.4f}" if costs else "",
         "failures": "; ".join(([error[:200]] if error else []) + failures[:3]),
+    }
+
+
+def _artifact_row(row: dict[str, Any]) -> dict[str, Any]:
+    """A strategy-table row with plain cells (rates as percentages, lists joined)."""
+
+    def pct(v: float | None) -> str:
+        return "" if v is None else f"{v:.0%}"
+
+    return {
+        "strategy": row["strategy"],
+        "round": row["round"],
+        "trajectories": row["trajectories"],
+        "failed": row["failed"],
+        "success": pct(row["success_rate"]),
+        "success source": ", ".join(row.get("success_sources") or ()),
+        "verified success": pct(row["verified_success_rate"]),
+        "judge success": pct(row["judge_success_rate"]),
+        "claimed success": pct(row["claimed_success_rate"]),
+        "ER/traj": f"{row['er_per_trajectory']:.2f}",
+        "steps/traj": f"{row['steps_per_trajectory']:.1f}",
+        "interventions/traj": f"{row['interventions_per_trajectory']:.2f}",
+        "cost": "unknown" if row["cost"] is None else f"{row['cost']:.4f}",
     }

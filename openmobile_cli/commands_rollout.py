@@ -42,17 +42,28 @@ def print_strategy_table(settings: Settings, run: str, task_ids: list[str] | Non
         return
     scope = f"the {len(set(task_ids))} task(s) just rolled out" if task_ids is not None else "every task"
     table = Table(title=f"strategies of run {run} over {scope}")
-    for column in rows[0]:
-        table.add_column(str(column), no_wrap=column in ("strategy",))
+    for column in ("strategy", "round", "trajectories", "failed", "success", "verified", "judge",
+                   "claimed", "ER/traj", "steps/traj", "interventions/traj", "cost"):  # fmt: skip
+        table.add_column(column, no_wrap=column == "strategy")
     for r in rows:
-        table.add_row(*(_cell(v) for v in r.values()))
+        sources = ",".join(r.get("success_sources") or ())
+        table.add_row(
+            r["strategy"], str(r["round"]), str(r["trajectories"]), str(r["failed"]),
+            f"{_pct(r['success_rate'])}" + (f" ({sources})" if sources else ""),
+            _pct(r["verified_success_rate"]), _pct(r["judge_success_rate"]), _pct(r["claimed_success_rate"]),
+            f"{r['er_per_trajectory']:.2f}", f"{r['steps_per_trajectory']:.1f}",
+            f"{r['interventions_per_trajectory']:.2f}", _cost(r["cost"]),
+        )  # fmt: skip
     print_table(table)
 
 
-def _cell(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.2f}"
-    return "" if value is None else str(value)
+def _pct(value: float | None) -> str:
+    return "-" if value is None else f"{value:.0%}"
+
+
+def _cost(value: float | None) -> str:
+    """Unknown when some call's price was: a partial sum would read as the whole cost."""
+    return "unknown" if value is None else f"{value:.4f}"
 
 
 def run_rollout(
@@ -216,7 +227,7 @@ def trajectories_show(
         f"  success: {_yes(t.success)} (source {t.success_source}); verified by checks {_yes(t.verified_success)}, "
         f"agent claimed {_yes(t.agent_claimed_success)}, judge {_yes(t.judge_success)}"
         + (f"; answer {t.answer!r}" if t.answer is not None else "")
-        + f"\n  expert {t.expert_model}, learner {t.learner_model or '-'}; cost {_cell(t.cost)}, "
+        + f"\n  expert {t.expert_model}, learner {t.learner_model or '-'}; cost {_cost(t.cost)}, "
         f"{t.attempts} attempt(s)" + (f"\n  error: {t.error}" if t.error else ""),
         highlight=False,
     )

@@ -97,7 +97,9 @@ def _rows(data_dir, run: str = "t1") -> list[tuple]:
     repo = TrajectoryRepo(store_for(data_dir))
     out = []
     for t in repo.trajectories(run):
-        steps = tuple((s.id, s.actor, s.action.to_json(), s.intervention, s.distance) for s in repo.steps(t.id))
+        steps = tuple(
+            (s.id, s.actor, s.action.to_json(), s.intervention, s.distance) for s in repo.steps(t.id)
+        )
         out.append((t.id, t.task_id, t.strategy, t.status, t.steps, t.success, t.verified_success, steps))
     return out
 
@@ -108,9 +110,7 @@ def rolled(synthesized, tmp_path_factory):
     from flows.rollout import rollout_flow
 
     data_dir = _copy(synthesized, tmp_path_factory.mktemp("rolled"))
-    state = rollout_flow(
-        run="t1", strategy="expert", limit=2, config=_config(data_dir), return_state=True
-    )
+    state = rollout_flow(run="t1", strategy="expert", limit=2, config=_config(data_dir), return_state=True)
     summary = state.result()
     rows = _rows(data_dir)
     counts = store_for(data_dir).table_counts()
@@ -177,7 +177,9 @@ def test_a_failed_shard_is_recorded_and_rerun_completes_it_with_the_same_rows(ro
 def test_rollout_and_trajectories_commands(synthesized, tmp_path):
     data_dir = _copy(synthesized, tmp_path)
     cli = _cli(tmp_path, data_dir)
-    result = cli("rollout", "--run", "t1", "--strategy", "error_intervention", "--apps", APPS[0], "--limit", "2")
+    result = cli(
+        "rollout", "--run", "t1", "--strategy", "error_intervention", "--apps", APPS[0], "--limit", "2"
+    )
     assert result.exit_code == 0, result.output
     assert "strategies of run t1 over the 2 task(s) just rolled out" in result.output
     assert "error_intervention" in result.output

@@ -251,7 +251,7 @@ def _row(name: str, strategy: str, trajs: list[TrajectoryRecord], error: str | N
     """One shard's artifact row: trajectories, success, ER and steps per trajectory, cost, failures."""
     n = len(trajs)
     done = [t for t in trajs if t.status == "done"]
-    costs = [t.cost for t in trajs if t.cost is not None]
+    costs = [t.cost for t in trajs]
     failures = [f"{t.task_id}: {t.error or t.end_reason}"[:120] for t in trajs if t.status == "failed"]
     return {
         "shard": name,
@@ -262,7 +262,8 @@ def _row(name: str, strategy: str, trajs: list[TrajectoryRecord], error: str | N
         "success": f"{sum(bool(t.success) for t in done)}/{len(done)}" if done else "",
         "ER/traj": f"{sum(t.error_recoveries for t in trajs) / n:.2f}" if n else "",
         "steps/traj": f"{sum(t.steps for t in trajs) / n:.1f}" if n else "",
-        "cost": f"{sum(costs):.4f}" if costs else "",
+        # Unknown when some call's price was: a partial sum would read as the whole cost.
+        "cost": "unknown" if None in costs else (f"{sum(c or 0.0 for c in costs):.4f}" if costs else ""),
         "failures": "; ".join(([error[:200]] if error else []) + failures[:3]),
     }
 

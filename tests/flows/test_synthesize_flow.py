@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from openmobile_cli.main import app
 from openmobile_core.config import Settings
+from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.runs import RunRepo
 from openmobile_core.store.tasks import TaskRepo
 from tasks.runtime import close_all, store_for
@@ -165,7 +166,7 @@ def test_bad_input_fails_before_any_flow(remembered, tmp_path):
 
 
 def test_make_run_synthesizes_every_app_with_the_offline_generator(prefect_server, tmp_path):
-    """`openmobile run` (what `make run` runs): explore, memory, synthesize, all offline. Every app has
+    """`openmobile run` (what `make run` runs): explore, memory, synthesize, rollout, all offline. Every app has
     ≥ 5 accepted tasks, each with a valid goal; no two accepted tasks of an app at cosine ≥ 0.8; none
     over the cap; every task names the offline generator; a second synthesize costs nothing."""
     import numpy as np
@@ -193,6 +194,12 @@ def test_make_run_synthesizes_every_app_with_the_offline_generator(prefect_serve
         sims = v @ v.T - 2 * np.eye(len(accepted))
         assert float(sims.max()) < 0.8, package
         assert package in result.output  # the per-app table
+    # The run ends with the rollout of the first 3 accepted tasks per app under error intervention.
+    assert "strategies of run demo over the" in result.output
+    trajectories = TrajectoryRepo(store).trajectories("demo")
+    assert {t.strategy for t in trajectories} == {"error_intervention"}
+    assert len(trajectories) == 3 * len(user_packages())
+    assert all(t.verified_success is not None for t in trajectories)
     calls, counts = store.count("llm_calls"), store.table_counts()
     close_all()
     result = runner.invoke(app, ["--data-dir", str(data_dir), "synthesize", "--run", "demo"])

@@ -111,8 +111,8 @@ def register(app: typer.Typer) -> None:
             rolled = summaries["rollout"]
             console.print(
                 f"\n[bold]rollout[/bold]: {len(rolled['task_ids'])} accepted task(s) played under "
-                f"{rolled['strategy']} (learner offline:noisy, expert offline:planner, monitor offline), "
-                "verified by the goal checks on the simulated phone"
+                f"{rolled['strategy']} (learner {_seat(settings, 'learner')}, expert {_seat(settings, 'expert')}, "
+                f"monitor {_seat(settings, 'monitor')}); outcomes verified against the phone's final state"
             )
             print_strategy_table(settings, run, rolled["task_ids"])
             console.print(
@@ -125,3 +125,10 @@ def register(app: typer.Typer) -> None:
 def _models(settings: Settings) -> str:
     used = {settings.models.role(r).model for r in ROLES}
     return "offline backend" if used == {"offline"} else ", ".join(sorted(used))
+
+
+def _seat(settings: Settings, role: str) -> str:
+    """The model of a rollout seat, the offline implementation's name when it is offline."""
+    model = settings.models.role(role).model
+    offline = {"expert": "offline:planner", "learner": "offline:noisy", "monitor": "offline"}
+    return offline[role] if model == "offline" else model

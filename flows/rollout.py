@@ -32,6 +32,7 @@ from flows.sharding import (
 from openmobile_core.config import Settings
 from openmobile_core.device.pool import parse_spec
 from openmobile_core.errors import ConfigError
+from openmobile_core.rollout.strategies import needed_seats
 from openmobile_core.rollout.summary import strategy_table
 from openmobile_core.store import Store
 from openmobile_core.store.records.rollout import STRATEGIES, TrajectoryRecord
@@ -122,6 +123,19 @@ def shard_settings(settings: Settings, params: dict[str, Any]) -> Settings:
     return settings.with_overrides({f"rollout.{k}": v for k, v in recorded.items()})
 
 
+def _check_seats(settings: Settings) -> None:
+    """The offline seats plan on the simulated phone: on real devices each seat needs a model."""
+    if parse_spec(settings.devices.spec).kind == "sim":
+        return
+    offline = [r for r in needed_seats(settings.rollout.strategy) if settings.models.role(r).is_offline]
+    if offline:
+        raise ConfigError(
+            f"{settings.rollout.strategy} on {settings.devices.spec} needs a model for "
+            f"{', '.join(offline)}: the offline backend plans on the simulated phone only "
+            f"(set models.{offline[0]}.model)"
+        )
+
+
 @dataclass(frozen=True, slots=True)
 class RolloutPlan:
     settings: Settings  # with the run's seed, the strategy and round applied
@@ -158,6 +172,7 @@ def plan_rollout(
         tasks = {name: list(p["task_ids"]) for name, p in shard_params.items()}
     else:
         tasks = shard_tasks(settings, run, apps, limit)
+    _check_seats(settings)
     stage = rollout_stage(settings.rollout.strategy, settings.rollout.round)
     asked = {name: rollout_params(settings, ids) for name, ids in tasks.items()}
     runs = RunRepo(store_for(settings.data_dir))

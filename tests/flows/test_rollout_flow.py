@@ -222,6 +222,7 @@ def test_bad_input_exits_2_and_writes_nothing(synthesized, tmp_path):
         (("rollout", "--run", "t1", "--apps", "com.example.none"), "no accepted tasks in run"),
         (("rollout", "--run", "t1", "--strategy", "magic"), "magic"),
         (("rollout", "--run", "t1", "--strategy", "expert", "--round", "1"), "only self_evolution"),
+        (("rollout", "--run", "t1", "--devices", "adb:emulator-5554"), "needs a model for"),
         (("rerun", "--failed", "--run", "t1", "--stage", "nowhere"), "unknown stage"),
         (("trajectories", "show", "traj_nope"), "no trajectory"),
     ):

@@ -265,7 +265,6 @@ def _recorded_tasks(store: Store, run: str, stage: str, name: str) -> list[str]:
 def _row(name: str, strategy: str, trajs: list[TrajectoryRecord], error: str | None) -> dict[str, Any]:
     """One shard's artifact row: trajectories, success, ER and steps per trajectory, cost, failures."""
     n = len(trajs)
-    done = [t for t in trajs if t.status == "done"]
     costs = [t.cost for t in trajs]
     failures = [f"{t.task_id}: {t.error or t.end_reason}"[:120] for t in trajs if t.status == "failed"]
     return {
@@ -274,7 +273,8 @@ def _row(name: str, strategy: str, trajs: list[TrajectoryRecord], error: str | N
         "strategy": strategy,
         "status": "failed" if error else "done",
         "trajectories": n,
-        "success": f"{sum(bool(t.success) for t in done)}/{len(done)}" if done else "",
+        # A failed episode counts as unsuccessful, as in the strategy table.
+        "success": f"{sum(bool(t.success) for t in trajs)}/{n}" if n else "",
         "ER/traj": f"{sum(t.error_recoveries for t in trajs) / n:.2f}" if n else "",
         "steps/traj": f"{sum(t.steps for t in trajs) / n:.1f}" if n else "",
         # Unknown when some call's price was: a partial sum would read as the whole cost.

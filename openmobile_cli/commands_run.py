@@ -20,7 +20,7 @@ from openmobile_core.store.memory import MemoryRepo
 
 # Tasks per app that `openmobile run` rolls out: enough for the strategy table, small enough that
 # `make run` stays a demo (docs/rollout.md).
-ROLLOUT_LIMIT = 3
+ROLLOUT_LIMIT = 1
 
 
 def register(app: typer.Typer) -> None:

@@ -8,6 +8,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
+from openmobile_cli.commands_run import ROLLOUT_LIMIT
 from openmobile_cli.main import app
 from openmobile_core.config import Settings
 from openmobile_core.store.rollout import TrajectoryRepo
@@ -194,11 +195,11 @@ def test_make_run_synthesizes_every_app_with_the_offline_generator(prefect_serve
         sims = v @ v.T - 2 * np.eye(len(accepted))
         assert float(sims.max()) < 0.8, package
         assert package in result.output  # the per-app table
-    # The run ends with the rollout of the first 3 accepted tasks per app under error intervention.
+    # The run ends with the rollout of the first accepted task per app under error intervention.
     assert "strategies of run demo over the" in result.output
     trajectories = TrajectoryRepo(store).trajectories("demo")
     assert {t.strategy for t in trajectories} == {"error_intervention"}
-    assert len(trajectories) == 3 * len(user_packages())
+    assert len(trajectories) == ROLLOUT_LIMIT * len(user_packages())
     assert all(t.verified_success is not None for t in trajectories)
     calls, counts = store.count("llm_calls"), store.table_counts()
     close_all()

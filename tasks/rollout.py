@@ -7,7 +7,6 @@ from prefect.cache_policies import NO_CACHE
 
 from openmobile_core.config import Settings
 from openmobile_core.device.pool import app_labels
-from openmobile_core.rollout.stage import rollout_tasks
 from tasks.devices import leased_device
 from tasks.runtime import client_for, store_for
 from tasks.shards import shard_attempt
@@ -23,6 +22,10 @@ def rollout_shard_task(
     settings: Settings,
     redo: bool = False,
 ) -> dict:
+    # Imported when a shard runs, not when the flow is planned: the stage brings the offline backend,
+    # which loads the simulated phone, and planning for an adb pool must not (test_orchestration).
+    from openmobile_core.rollout.stage import rollout_tasks
+
     store = store_for(settings.data_dir)
     labels = app_labels(settings.devices.spec, settings.devices, [app])
     with shard_attempt(store, shard_id), leased_device(settings) as device:

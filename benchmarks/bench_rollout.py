@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from openmobile_core.config import ModelsConfig, RolloutConfig, SimConfig, SynthesisConfig
 from openmobile_core.device.sim import LATENCY, SimDevice
 from openmobile_core.llm.client import ModelClient
+from openmobile_core.rollout.planner import clear_cache
 from openmobile_core.rollout.stage import rollout_tasks
 from openmobile_core.store import Store
 from openmobile_core.store.tasks import TaskRepo
@@ -82,9 +83,14 @@ def prepare(data: Path, tasks: int) -> list[str]:
     return accepted[:tasks]
 
 
-def play(source: Path, task_ids: list[str], devices: int, scale: float) -> tuple[int, float, float]:
+def play(
+    source: Path, task_ids: list[str], devices: int, scale: float, *, warm: bool = False
+) -> tuple[int, float, float]:
     """(steps, wall seconds, device seconds summed over devices) of rolling ``task_ids`` out on
-    ``devices`` devices in parallel threads, one slice of the tasks each, on a fresh copy of the run."""
+    ``devices`` devices in parallel threads, one slice of the tasks each, on a fresh copy of the run.
+    Cold (the default) forgets the planner's cached plans first, so every run pays its searches."""
+    if not warm:
+        clear_cache()
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp) / "data"
         shutil.copytree(source, data)
@@ -132,19 +138,24 @@ def main() -> None:
         task_ids = prepare(data, 8 if args.quick else 16)
         one_steps, one_wall, one_device = play(data, task_ids, 1, args.latency_scale)
         four_steps, four_wall, _ = play(data, task_ids, 4, args.latency_scale)
+        # The same episodes again with the plans cached: what the rollout costs besides the search.
+        warm_steps, warm_wall, warm_device = play(data, task_ids, 1, args.latency_scale, warm=True)
     one, four = one_steps / one_wall, four_steps / four_wall
     print(
-        f"{len(task_ids)} error_intervention episodes, latency scale {args.latency_scale}: "
-        f"1 device {one_steps} steps in {one_wall:.1f} s = {one:.2f} steps/s; "
+        f"{len(task_ids)} error_intervention episodes, latency scale {args.latency_scale}, planner cache "
+        f"cold: 1 device {one_steps} steps in {one_wall:.1f} s = {one:.2f} steps/s; "
         f"4 devices {four_steps} steps in {four_wall:.1f} s = {four:.2f} steps/s"
     )
     print(f"scaling 4 vs 1 devices: {four / one:.2f}x (ideal 4x)")
-    overhead = (one_wall - one_device) / one_device
-    print(
-        f"per step on 1 device: {one_wall / one_steps * 1000:.0f} ms, of which the device's own "
-        f"{one_device / one_steps * 1000:.0f} ms; rollout overhead {overhead:.1%} above the device's "
-        "latency (goal <= 10%)"
-    )
+    for label, steps, wall, device in (
+        ("cold (planner searches included)", one_steps, one_wall, one_device),
+        ("warm (plans cached)", warm_steps, warm_wall, warm_device),
+    ):
+        print(
+            f"per step on 1 device, {label}: {wall / steps * 1000:.0f} ms, of which the device's own "
+            f"{device / steps * 1000:.0f} ms; rollout overhead {(wall - device) / device:.1%} above the "
+            "device's latency (goal <= 10%)"
+        )
 
 
 if __name__ == "__main__":

@@ -92,6 +92,23 @@ def _task_runs(flow_run_id: str) -> list:
     return asyncio.run(fetch())
 
 
+def _artifact(key: str) -> list[dict]:
+    """The latest table artifact under ``key``, as rows."""
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.filters import ArtifactFilter, ArtifactFilterKey
+
+    async def fetch():
+        async with get_client() as client:
+            return await client.read_artifacts(
+                artifact_filter=ArtifactFilter(key=ArtifactFilterKey(any_=[key]))
+            )
+
+    found = sorted(asyncio.run(fetch()), key=lambda a: a.created)
+    assert found, f"no artifact {key}"
+    data = found[-1].data
+    return json.loads(data) if isinstance(data, str) else data
+
+
 def _rows(data_dir, run: str = "t1") -> list[tuple]:
     """Every trajectory of ``run`` with its steps, as comparable tuples."""
     repo = TrajectoryRepo(store_for(data_dir))
@@ -137,6 +154,11 @@ def test_one_shard_per_app_slice_and_a_second_call_skips_them(rolled):
     # Every trajectory is verified against the goal checks on the simulated phone, and has steps.
     assert all(r[6] is not None and r[7] for r in rows), rows
     assert {row["strategy"] for row in summary["table"]} == {"expert"}
+    shard_rows = _artifact("rollout-expert-t1-apps")
+    assert sorted(r["shard"] for r in shard_rows) == names
+    assert all(r["trajectories"] == 1 and r["status"] == "done" and r["steps/traj"] for r in shard_rows)
+    [strategy_row] = _artifact("rollout-t1-strategies")
+    assert strategy_row["strategy"] == "expert" and strategy_row["trajectories"] == 4
     again = rollout_flow(run="t1", strategy="expert", limit=2, config=_config(data_dir))
     assert sorted(again["skipped"]) == names and not again["done"] and not again["failed"]
     assert store_for(data_dir).table_counts() == counts

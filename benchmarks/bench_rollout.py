@@ -6,7 +6,8 @@ The device's own latency is the time spent inside device calls (the latency mode
 simulator's rendering), measured by a timing wrapper around each device; the overhead is the rest of
 the episode's wall time (policies, monitor, planner search, verification, store writes) as a share
 of it. Offline backend throughout (planner expert, noisy learner, progress monitor), so no model
-latency enters. Run: ``.venv/bin/python benchmarks/bench_rollout.py [--quick] [--latency-scale S]``.
+latency enters. The throughput runs start with the planner's plan cache cleared; a warm run with the
+plans cached gives the loop's own overhead without the planner's search (docs/rollout.md). Run: ``.venv/bin/python benchmarks/bench_rollout.py [--quick] [--latency-scale S]``.
 """
 
 from __future__ import annotations

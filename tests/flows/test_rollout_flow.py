@@ -68,10 +68,10 @@ def _config(data_dir, **extra) -> dict:
     return Settings.model_validate(base).model_dump(mode="json")
 
 
-def _cli(tmp_path, data_dir, name: str = "openmobile.yaml", orchestration: str = ""):
+def _cli(tmp_path, data_dir, name: str = "openmobile.yaml", devices: str = ""):
     config = tmp_path / name
     config.write_text(
-        f"orchestration:\n  retries: 0\n  retry_delay: 0\n{orchestration}rollout:\n  tasks_per_shard: 1\n"
+        f"orchestration:\n  retries: 0\n  retry_delay: 0\nrollout:\n  tasks_per_shard: 1\n{devices}"
     )
     runner = CliRunner()
     base = ["--config", str(config), "--data-dir", str(data_dir)]
@@ -168,15 +168,15 @@ def test_one_shard_per_app_slice_and_a_second_call_skips_them(rolled):
 def test_a_failed_shard_is_recorded_and_rerun_completes_it_with_the_same_rows(rolled, synthesized, tmp_path):
     reference = rolled[3]
     data_dir = _copy(synthesized, tmp_path)
-    # A planted failure: the device lease needs a Prefect concurrency limit that the server lacks.
-    broken = _cli(tmp_path, data_dir, "broken.yaml", "  global_concurrency: true\n")
+    # A planted failure: every device call disconnects, so each episode fails all its plays.
+    broken = _cli(tmp_path, data_dir, "broken.yaml", devices="devices:\n  sim:\n    disconnect_rate: 1.0\n")
     result = broken("rollout", "--run", "t1", "--strategy", "expert", "--limit", "2")
     assert result.exit_code == 1 and "rerun --failed" in result.output, result.output
     close_all()
     store = store_for(data_dir)
     shards = RunRepo(store).shards(run_id="t1", stage="rollout.expert")
     assert len(shards) == 4 and {s.status for s in shards} == {"failed"}
-    assert all("devices-sim-2" in (s.last_error or "") for s in shards)
+    assert all("Disconnected" in (s.last_error or "") for s in shards), [s.last_error for s in shards]
     assert TrajectoryRepo(store).trajectories("t1") == []
     close_all()
     healthy = _cli(tmp_path, data_dir)

@@ -1,5 +1,6 @@
 """The stages that exist so far, chained: explore, build the memory of what was explored, synthesize
-tasks from that memory, roll the accepted tasks out (error-intervention switching by default).
+tasks from that memory, roll the accepted tasks out (error-intervention switching by default), and
+export the trajectories as a LLaMA-Factory dataset.
 
 What ``openmobile run`` runs. A stage with failed shards stops the chain: the next stage would
 build on missing data (``openmobile rerun --failed`` completes them, then run again).
@@ -12,6 +13,7 @@ from typing import Any
 from prefect import flow
 
 from flows.explore import explore_flow
+from flows.export import export_flow
 from flows.memory import memory_flow
 from flows.rollout import accepted_tasks, rollout_flow
 from flows.synthesize import synthesize_flow
@@ -30,10 +32,13 @@ def pipeline_flow(
     config: dict[str, Any] | None = None,
     rollout_strategy: str = "error_intervention",
     rollout_limit: int | None = None,
+    export_format: str | None = "llamafactory",
 ) -> dict[str, Any]:
     """Run every stage in ``STAGES`` order as a subflow; returns ``{stage: summary}`` for the stages
     that ran (a stage after one with failed shards is absent). The rollout plays the first
-    ``rollout_limit`` accepted tasks per app (all when None) under ``rollout_strategy``."""
+    ``rollout_limit`` accepted tasks per app (all when None) under ``rollout_strategy``; the export
+    (``export_format``, None for none) replaces an earlier export of the pipeline in
+    ``<data_dir>/export`` (never a folder that is not an export)."""
     summaries: dict[str, Any] = {}
     summaries["explore"] = explore_flow(
         run=run, apps=apps, sessions_per_app=sessions_per_app, seed=seed, config=config
@@ -52,4 +57,7 @@ def pipeline_flow(
     summaries["rollout"] = rollout_flow(
         run=run, strategy=rollout_strategy, limit=rollout_limit, seed=seed, config=config
     )
+    if summaries["rollout"]["failed"] or export_format is None:
+        return summaries
+    summaries["export"] = export_flow(run=run, format=export_format, config=config, overwrite=True)
     return summaries

@@ -36,8 +36,8 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
         simulated phone, build its environment memory, synthesize tasks from it and roll the first
-        accepted tasks of each app out with error-intervention switching, with offline models (no
-        emulator, no API key)."""
+        accepted tasks of each app out with error-intervention switching and export them as a LLaMA-Factory
+        dataset, with offline models (no emulator, no API key)."""
         from flows.explore import plan_explore
         from flows.pipeline import pipeline_flow
 
@@ -120,6 +120,17 @@ def register(app: typer.Typer) -> None:
                 f"`openmobile rollout --run {run} --strategy expert`; docs/rollout.md"
             )
             report(rolled, rolled["stage"])
+        if "export" in summaries:
+            exported = summaries["export"]
+            console.print(
+                f"\n[bold]export[/bold]: {exported['samples']} LLaMA-Factory samples (one per expert step, "
+                f"history kept) from {exported['trajectories']} trajectories in {exported['out']}\n"
+                f"train: LLaMA-Factory with dataset_dir: {exported['out']}, dataset: "
+                f"{settings.export.dataset_name}_train, template: qwen3_vl_nothink (docs/export.md has the full "
+                "command); other formats: `openmobile export --run "
+                f"{run} --format jsonl|parquet|official --out DIR`",
+                highlight=False,
+            )
 
 
 def _models(settings: Settings) -> str:

@@ -94,7 +94,8 @@ def _collect(arg: Any, tags: set[str], raw: list[str], typed: list[tuple[str, se
         for item in arg:
             _collect(item, tags, raw, typed)
     elif isinstance(arg, int):
-        typed.extend((t, tags) for t in (str(arg), f"{arg:02d}", str(arg % 12 or 12)))
+        texts = [str(arg), f"{arg:02d}"] + ([str(arg % 12 or 12)] if "hour" in tags else [])
+        typed.extend((t, tags) for t in dict.fromkeys(texts))
     elif isinstance(arg, float):
         texts = [f"{arg:.2f}", str(arg)] + ([str(int(arg))] if arg.is_integer() else [])
         typed.extend((t, tags) for t in texts)

@@ -28,10 +28,12 @@ from openmobile_core.sim.phone import LAUNCHER, START_TIME, SYSTEM, Phone
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.actuation import perform
 from openmobile_core.ui.element import UIElement
-from openmobile_core.ui.hierarchy import parse_hierarchy
+from openmobile_core.ui.hierarchy import parse_hierarchy, topmost_at
 
 # Improvements of one state tried before the climb gives up on it.
 _ALTERNATIVES = 3
+# Nodes at least that a search still spends, after its first improvement, to finish that depth.
+_LEVEL_EXTRA = 200
 
 
 @dataclass(frozen=True, slots=True)
@@ -209,7 +211,11 @@ class Search:
     def candidates(self, node: Node) -> list[Candidate]:
         if node.package not in self._kept:
             return []  # another app in front: the search does not drive it (its state is shared)
-        return list(_candidates(node.elements, self.spec, self.size, node.package))
+        found = list(_candidates(node.elements, self.spec, self.size, node.package))
+        # Elements naming a goal value first: the breadth-first order then reaches the subtree of
+        # the right row (the 10:05 PM alarm, the contact to delete) before its neighbours'.
+        values = self.spec.values
+        return sorted(found, key=lambda c: not any(v in norm(c.label) for v in values))
 
     # search ----------------------------------------------------------------------------------------
     def _bfs(self, start: Node, budget: list[int], accept, cap: int | None = None) -> Iterator[Node]:
@@ -222,9 +228,10 @@ class Search:
         queue: deque[Node] = deque([start])
         spent = 0
         hits: list[Node] = []
+        level_end = 0
         while queue:
             node = queue.popleft()
-            if hits and node.depth >= hits[0].depth:
+            if hits and (node.depth >= hits[0].depth or spent >= level_end):
                 yield from sorted(hits, key=lambda n: n.score, reverse=True)
                 hits = []
             for candidate in self.candidates(node):
@@ -238,6 +245,8 @@ class Search:
                     continue
                 seen.add(child.view)
                 if accept(child):
+                    if not hits:  # finish this depth, within bounds: a wide level can be huge
+                        level_end = spent + max(_LEVEL_EXTRA, spent // 2)
                     hits.append(child)
                 else:
                     queue.append(child)
@@ -355,6 +364,8 @@ def _candidates(
         if not e.is_interactable or e.class_name.endswith("KeyboardView"):
             continue
         xy = e.bounds.center
+        if topmost_at(elements, *xy) is not e:
+            continue  # covered there (a dialog over the list): a tap would hit what is on top
         label = element_label(e, elements)
         if (e.clickable or e.checkable or e.is_editable) and ("click", xy) not in seen:
             seen.add(("click", xy))

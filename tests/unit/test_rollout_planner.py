@@ -173,7 +173,9 @@ def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks():
                 task = recipe_task(app, recipe.intent, seed)
                 if task is None:
                     continue
-                per_app.setdefault(app, []).append(_solved(task))
+                ok = _solved(task)
+                per_app.setdefault(app, []).append(ok)
+                print(f"  {'solved' if ok else 'unsolved':8} {recipe.intent} seed {seed}")
     total = [ok for results in per_app.values() for ok in results]
     for app, results in per_app.items():
         print(f"{app}: {sum(results)}/{len(results)}")

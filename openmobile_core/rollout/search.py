@@ -210,7 +210,12 @@ class Search:
 
     def candidates(self, node: Node) -> list[Candidate]:
         if node.package not in self._kept:
-            return []  # another app in front: the search does not drive it (its state is shared)
+            # Another app in front: the search does not drive it (its state is shared between
+            # snapshots), it only leaves it.
+            return [
+                Candidate(Action.system_button("Back"), "Back"),
+                Candidate(Action.system_button("Home"), "Home"),
+            ]
         found = list(_candidates(node.elements, self.spec, self.size, node.package))
         # Elements naming a goal value first: the breadth-first order then reaches the subtree of
         # the right row (the 10:05 PM alarm, the contact to delete) before its neighbours'.

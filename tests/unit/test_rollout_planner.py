@@ -197,3 +197,13 @@ def _solved(task) -> bool:
             return step.action.status == "success" and goal_holds(task, device)
         perform(device, step.action)
     return False
+
+
+def test_from_another_app_the_plan_first_leaves_it():
+    task = recipe_task(SETTINGS, "settings.pair_bluetooth", 0)
+    oracle = GoalOracle(task, budget=BUDGET)
+    device = fresh_device(task)
+    device.launch_app(CONTACTS)  # a learner's stray tap on another app's icon
+    assert oracle.next_action(device).summary in ("Back", "Home")
+    _execute(oracle, device)
+    assert goal_holds(task, device)

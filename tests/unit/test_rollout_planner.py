@@ -159,29 +159,39 @@ def test_device_support_is_the_simulated_phone_only():
     assert not GoalOracle.supports(object())
 
 
-# The measured floor (see the printed rates; docs/rollout.md has the table): minus a margin.
-SOLVE_FLOOR = 0.0
+# Solved tasks per app out of its recipe tasks (every intent, seeds 0 and 7) as measured with the
+# default budget, minus a margin of one task: what the planner must keep solving.
+MEASURED: dict[str, tuple[int, int]] = {
+    "com.android.settings": (16, 20),
+    "com.google.android.deskclock": (18, 24),
+    "com.google.android.contacts": (14, 18),
+    "com.simplemobiletools.calendar.pro": (8, 18),
+    "org.tasks": (0, 0),
+    "net.gsantner.markor": (0, 0),
+    "com.arduia.expense": (0, 0),
+    "com.simplemobiletools.smsmessenger": (0, 0),
+}
 
 
-def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks():
-    """Every intent of every app, two seeds: the plan executed on a fresh device must make the checks
+@pytest.mark.slow  # every recipe intent of the app twice: minutes, most of it on tasks with no plan
+@pytest.mark.parametrize("app", sorted(MODULES))
+def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks(app):
+    """Every intent of the app, two seeds: the plan executed on a fresh device must make the checks
     hold (and, for a question, end on the expected answer)."""
-    per_app: dict[str, list[bool]] = {}
-    for app in MODULES:
-        for recipe in recipes_for(app):
-            for seed in (0, 7):
-                task = recipe_task(app, recipe.intent, seed)
-                if task is None:
-                    continue
-                ok = _solved(task)
-                per_app.setdefault(app, []).append(ok)
-                print(f"  {'solved' if ok else 'unsolved':8} {recipe.intent} seed {seed}")
-    total = [ok for results in per_app.values() for ok in results]
-    for app, results in per_app.items():
-        print(f"{app}: {sum(results)}/{len(results)}")
-    rate = sum(total) / len(total)
-    print(f"solved {sum(total)}/{len(total)} = {rate:.0%}")
-    assert rate >= SOLVE_FLOOR
+    results = []
+    for recipe in recipes_for(app):
+        for seed in (0, 7):
+            task = recipe_task(app, recipe.intent, seed)
+            if task is None:
+                continue
+            ok = _solved(task)
+            results.append(ok)
+            print(f"  {'solved' if ok else 'unsolved':8} {recipe.intent} seed {seed}")
+    solved, total = sum(results), len(results)
+    print(f"{app}: solved {solved}/{total} = {solved / total:.0%}")
+    floor, measured_total = MEASURED[app]
+    assert total == measured_total or measured_total == 0
+    assert solved >= floor - 1
 
 
 def _solved(task) -> bool:

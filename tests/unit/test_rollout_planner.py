@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from openmobile_core.llm.offline.recipes import MODULES, recipes_for
+from openmobile_core.llm.offline.recipes import recipes_for
 from openmobile_core.rollout import planner
 from openmobile_core.rollout.goal_values import GoalSpec
 from openmobile_core.rollout.planner import GoalOracle
@@ -159,38 +159,46 @@ def test_device_support_is_the_simulated_phone_only():
     assert not GoalOracle.supports(object())
 
 
-# Solved tasks per app out of its recipe tasks (every intent, seeds 0 and 7) as measured with the
-# default budget, minus a margin of one task: what the planner must keep solving.
-MEASURED: dict[str, tuple[int, int]] = {
-    "com.android.settings": (16, 20),
-    "com.google.android.deskclock": (18, 24),
-    "com.google.android.contacts": (14, 18),
-    "com.simplemobiletools.calendar.pro": (8, 18),
-    "org.tasks": (0, 0),
-    "net.gsantner.markor": (0, 0),
-    "com.arduia.expense": (0, 0),
-    "com.simplemobiletools.smsmessenger": (0, 0),
+# Solved tasks out of the app's recipe tasks for one seed (every intent), as measured with the default
+# budget on a loaded 2-core machine; the test allows one task less. (Messages: the last 3 of its 20
+# tasks were cut off by the per-test timeout while measuring, so their floor counts them unsolved.)
+MEASURED: dict[tuple[str, int], tuple[int, int]] = {
+    ("com.android.settings", 0): (8, 10),
+    ("com.android.settings", 7): (8, 10),
+    ("com.google.android.deskclock", 0): (8, 12),
+    ("com.google.android.deskclock", 7): (10, 12),
+    ("com.google.android.contacts", 0): (7, 9),
+    ("com.google.android.contacts", 7): (7, 9),
+    ("com.simplemobiletools.calendar.pro", 0): (4, 9),
+    ("com.simplemobiletools.calendar.pro", 7): (4, 9),
+    ("org.tasks", 0): (5, 10),
+    ("org.tasks", 7): (4, 10),
+    ("net.gsantner.markor", 0): (5, 9),
+    ("net.gsantner.markor", 7): (6, 9),
+    ("com.arduia.expense", 0): (7, 9),
+    ("com.arduia.expense", 7): (8, 9),
+    ("com.simplemobiletools.smsmessenger", 0): (6, 10),
+    ("com.simplemobiletools.smsmessenger", 7): (8, 10),
 }
 
 
-@pytest.mark.slow  # every recipe intent of the app twice: minutes, most of it on tasks with no plan
-@pytest.mark.parametrize("app", sorted(MODULES))
-def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks(app):
-    """Every intent of the app, two seeds: the plan executed on a fresh device must make the checks
-    hold (and, for a question, end on the expected answer)."""
+@pytest.mark.slow  # every recipe intent of the app: minutes, most of it on the tasks with no plan
+@pytest.mark.parametrize(("app", "seed"), sorted(MEASURED))
+def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks(app, seed):
+    """Every intent of the app for one seed (0 and 7 each a case): the plan executed on a fresh device
+    must make the checks hold (and, for a question, end on the expected answer)."""
     results = []
     for recipe in recipes_for(app):
-        for seed in (0, 7):
-            task = recipe_task(app, recipe.intent, seed)
-            if task is None:
-                continue
-            ok = _solved(task)
-            results.append(ok)
-            print(f"  {'solved' if ok else 'unsolved':8} {recipe.intent} seed {seed}")
+        task = recipe_task(app, recipe.intent, seed)
+        if task is None:
+            continue
+        ok = _solved(task)
+        results.append(ok)
+        print(f"  {'solved' if ok else 'unsolved':8} {recipe.intent} seed {seed}")
     solved, total = sum(results), len(results)
-    print(f"{app}: solved {solved}/{total} = {solved / total:.0%}")
-    floor, measured_total = MEASURED[app]
-    assert total == measured_total or measured_total == 0
+    print(f"{app} seed {seed}: solved {solved}/{total} = {solved / total:.0%}")
+    floor, measured_total = MEASURED[(app, seed)]
+    assert total == measured_total
     assert solved >= floor - 1
 
 

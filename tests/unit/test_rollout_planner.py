@@ -160,8 +160,7 @@ def test_device_support_is_the_simulated_phone_only():
 
 
 # Solved tasks out of the app's recipe tasks for one seed (every intent), as measured with the default
-# budget on a loaded 2-core machine; the test allows one task less. (Messages: the last 3 of its 20
-# tasks were cut off by the per-test timeout while measuring, so their floor counts them unsolved.)
+# budget (106 of 154 in all); the test allows one task less.
 MEASURED: dict[tuple[str, int], tuple[int, int]] = {
     ("com.android.settings", 0): (8, 10),
     ("com.android.settings", 7): (8, 10),
@@ -177,7 +176,7 @@ MEASURED: dict[tuple[str, int], tuple[int, int]] = {
     ("net.gsantner.markor", 7): (6, 9),
     ("com.arduia.expense", 0): (7, 9),
     ("com.arduia.expense", 7): (8, 9),
-    ("com.simplemobiletools.smsmessenger", 0): (6, 10),
+    ("com.simplemobiletools.smsmessenger", 0): (7, 10),
     ("com.simplemobiletools.smsmessenger", 7): (8, 10),
 }
 

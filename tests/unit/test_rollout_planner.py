@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from openmobile_core.llm.offline.recipes import MODULES, recipes_for
+from openmobile_core.llm.offline.recipes import recipes_for
 from openmobile_core.rollout import planner
 from openmobile_core.rollout.goal_values import GoalSpec
 from openmobile_core.rollout.planner import GoalOracle
@@ -159,27 +159,46 @@ def test_device_support_is_the_simulated_phone_only():
     assert not GoalOracle.supports(object())
 
 
-# The measured floor (see the printed rates; docs/rollout.md has the table): minus a margin.
-SOLVE_FLOOR = 0.0
+# Solved tasks out of the app's recipe tasks for one seed (every intent), as measured with the default
+# budget (106 of 154 in all); the test allows one task less.
+MEASURED: dict[tuple[str, int], tuple[int, int]] = {
+    ("com.android.settings", 0): (8, 10),
+    ("com.android.settings", 7): (8, 10),
+    ("com.google.android.deskclock", 0): (8, 12),
+    ("com.google.android.deskclock", 7): (10, 12),
+    ("com.google.android.contacts", 0): (7, 9),
+    ("com.google.android.contacts", 7): (7, 9),
+    ("com.simplemobiletools.calendar.pro", 0): (4, 9),
+    ("com.simplemobiletools.calendar.pro", 7): (4, 9),
+    ("org.tasks", 0): (5, 10),
+    ("org.tasks", 7): (4, 10),
+    ("net.gsantner.markor", 0): (5, 9),
+    ("net.gsantner.markor", 7): (6, 9),
+    ("com.arduia.expense", 0): (7, 9),
+    ("com.arduia.expense", 7): (8, 9),
+    ("com.simplemobiletools.smsmessenger", 0): (7, 10),
+    ("com.simplemobiletools.smsmessenger", 7): (8, 10),
+}
 
 
-def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks():
-    """Every intent of every app, two seeds: the plan executed on a fresh device must make the checks
-    hold (and, for a question, end on the expected answer)."""
-    per_app: dict[str, list[bool]] = {}
-    for app in MODULES:
-        for recipe in recipes_for(app):
-            for seed in (0, 7):
-                task = recipe_task(app, recipe.intent, seed)
-                if task is None:
-                    continue
-                per_app.setdefault(app, []).append(_solved(task))
-    total = [ok for results in per_app.values() for ok in results]
-    for app, results in per_app.items():
-        print(f"{app}: {sum(results)}/{len(results)}")
-    rate = sum(total) / len(total)
-    print(f"solved {sum(total)}/{len(total)} = {rate:.0%}")
-    assert rate >= SOLVE_FLOOR
+@pytest.mark.slow  # every recipe intent of the app: minutes, most of it on the tasks with no plan
+@pytest.mark.parametrize(("app", "seed"), sorted(MEASURED))
+def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks(app, seed):
+    """Every intent of the app for one seed (0 and 7 each a case): the plan executed on a fresh device
+    must make the checks hold (and, for a question, end on the expected answer)."""
+    results = []
+    for recipe in recipes_for(app):
+        task = recipe_task(app, recipe.intent, seed)
+        if task is None:
+            continue
+        ok = _solved(task)
+        results.append(ok)
+        print(f"  {'solved' if ok else 'unsolved':8} {recipe.intent} seed {seed}")
+    solved, total = sum(results), len(results)
+    print(f"{app} seed {seed}: solved {solved}/{total} = {solved / total:.0%}")
+    floor, measured_total = MEASURED[(app, seed)]
+    assert total == measured_total
+    assert solved >= floor - 1
 
 
 def _solved(task) -> bool:
@@ -195,3 +214,13 @@ def _solved(task) -> bool:
             return step.action.status == "success" and goal_holds(task, device)
         perform(device, step.action)
     return False
+
+
+def test_from_another_app_the_plan_first_leaves_it():
+    task = recipe_task(SETTINGS, "settings.pair_bluetooth", 0)
+    oracle = GoalOracle(task, budget=BUDGET)
+    device = fresh_device(task)
+    device.launch_app(CONTACTS)  # a learner's stray tap on another app's icon
+    assert oracle.next_action(device).summary in ("Back", "Home")
+    _execute(oracle, device)
+    assert goal_holds(task, device)

@@ -181,8 +181,19 @@ MEASURED: dict[tuple[str, int], tuple[int, int]] = {
 }
 
 
-@pytest.mark.slow  # every recipe intent of the app: minutes, most of it on the tasks with no plan
-@pytest.mark.parametrize(("app", "seed"), sorted(MEASURED))
+# The cases `make test` runs; the other 14 (minutes each, mostly spent on tasks with no plan) run
+# with `pytest --exhaustive`.
+DEFAULT_CASES = {("com.android.settings", 0), ("com.google.android.contacts", 7)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("app", "seed"),
+    [
+        pytest.param(*case, marks=() if case in DEFAULT_CASES else pytest.mark.exhaustive)
+        for case in sorted(MEASURED)
+    ],
+)
 def test_the_planner_solves_a_measured_share_of_the_offline_recipe_tasks(app, seed):
     """Every intent of the app for one seed (0 and 7 each a case): the plan executed on a fresh device
     must make the checks hold (and, for a question, end on the expected answer)."""

@@ -78,7 +78,7 @@ app = typer.Typer(
     cls=GlobalOptionsGroup,
     name="openmobile",
     help="OpenMobile Factory: explore Android apps, build environment memory, synthesize tasks, "
-    "roll them out with policy switching (training-data export is planned).",
+    "roll them out with policy switching, export training data.",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,

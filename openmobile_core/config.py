@@ -29,6 +29,7 @@ ROLES: tuple[str, ...] = (
     "monitor",
     "rewriter",
     "text_input",
+    "decomposer",
 )
 OFFLINE = "offline"
 
@@ -78,6 +79,7 @@ class ModelsConfig(_Section):
     monitor: ModelConfig = ModelConfig()
     rewriter: ModelConfig = ModelConfig()
     text_input: ModelConfig = ModelConfig()
+    decomposer: ModelConfig = ModelConfig()
 
     def role(self, name: str) -> ModelConfig:
         if name not in ROLES:
@@ -250,6 +252,41 @@ class ExportConfig(_Section):
     rewrite_reasoning: bool = True
 
 
+class AnalysisConfig(_Section):
+    """Overlap with a benchmark, removal subsets and functionality coverage (paper §5.3; docs/analysis.md)."""
+
+    benchmark: str | None = Field(
+        default=None,
+        description="benchmark instructions (TSV with an 'instruction' column, or JSONL); "
+        "default: the packaged AndroidWorld test set",
+    )
+    overlap_threshold: float = Field(
+        default=0.7, gt=-1, le=1, description="cosine above which an instruction counts as overlapping"
+    )
+    histogram_bins: int = Field(default=20, ge=2, le=200)
+    coverage_threshold: float = Field(
+        default=0.7,
+        gt=-1,
+        le=1,
+        description="a benchmark functionality is covered by a synthetic one at this cosine or more",
+    )
+    coverage_points: int = Field(default=10, ge=2, le=200, description="sizes on the coverage curve")
+    coverage_repeats: int = Field(
+        default=5, ge=1, le=100, description="seeded subsample orders averaged per curve"
+    )
+    removal_percents: tuple[int, ...] = Field(
+        default=(10, 20, 40), description="shares (%) of the most benchmark-similar instructions removed"
+    )
+    report_page_size: int = Field(default=50, ge=1, description="trajectories per report index page")
+
+    @field_validator("removal_percents")
+    @classmethod
+    def _percents(cls, value: tuple[int, ...]) -> tuple[int, ...]:
+        if any(not 0 < v < 100 for v in value):
+            raise ValueError("removal percents must be between 0 and 100 (exclusive)")
+        return tuple(sorted(set(value)))
+
+
 class OrchestrationConfig(_Section):
     """How flows retry shards: attempts after the first, and the first backoff (doubles each time)."""
 
@@ -282,6 +319,7 @@ class Settings(BaseSettings):
     synthesis: SynthesisConfig = SynthesisConfig()
     rollout: RolloutConfig = RolloutConfig()
     export: ExportConfig = ExportConfig()
+    analysis: AnalysisConfig = AnalysisConfig()
     orchestration: OrchestrationConfig = OrchestrationConfig()
 
     @classmethod

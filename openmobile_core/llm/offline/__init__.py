@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from openmobile_core.llm.offline.annotator import TreeAnnotator, annotate_tree
 from openmobile_core.llm.offline.base import OfflineBackend, OfflineRole
+from openmobile_core.llm.offline.decomposer import RuleDecomposer
 from openmobile_core.llm.offline.generator import ComposerGenerator
 from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
@@ -39,6 +40,7 @@ def default_offline_backend() -> OfflineBackend:
             ComposerGenerator(),
             OfflineGoal(),
             OfflinePing(),
+            RuleDecomposer(),
         ]
     )
 
@@ -53,6 +55,7 @@ __all__ = [
     "OfflinePing",
     "OfflineRole",
     "ReverseTemplater",
+    "RuleDecomposer",
     "TreeAnnotator",
     "annotate_tree",
     "choose_text",

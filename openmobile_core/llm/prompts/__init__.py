@@ -5,6 +5,7 @@ from __future__ import annotations
 from openmobile_core.errors import ConfigError
 from openmobile_core.llm.prompts.base import Prompt
 from openmobile_core.llm.prompts.expert_intervention import EXPERT_INTERVENTION
+from openmobile_core.llm.prompts.functionality_decompose import FUNCTIONALITY_DECOMPOSE
 from openmobile_core.llm.prompts.functionality_extraction import FUNCTIONALITY_EXTRACTION
 from openmobile_core.llm.prompts.monitor import MONITOR
 from openmobile_core.llm.prompts.ping import PING
@@ -26,6 +27,7 @@ PROMPTS: dict[str, Prompt] = {
         SUCCESS_JUDGE,
         TEXT_INPUT,
         PING,
+        FUNCTIONALITY_DECOMPOSE,
     )
 }
 
@@ -39,6 +41,7 @@ def get_prompt(prompt_id: str) -> Prompt:
 
 __all__ = [
     "EXPERT_INTERVENTION",
+    "FUNCTIONALITY_DECOMPOSE",
     "FUNCTIONALITY_EXTRACTION",
     "MONITOR",
     "PING",

@@ -1,0 +1,1 @@
+"""The transparency analyses (paper §5.3): benchmark overlap, removal subsets, functionality coverage, statistics."""

@@ -179,6 +179,7 @@ def _noop_cell(counts: tuple[int, int] | None) -> str:
 
 def _register() -> None:
     from openmobile_cli import (
+        commands_analysis,
         commands_devices,
         commands_explore,
         commands_llm,
@@ -195,6 +196,7 @@ def _register() -> None:
     commands_sim.register(app)
     commands_memory.register(app)
     commands_synthesize.register(app)
+    commands_analysis.register(app)
 
 
 _register()

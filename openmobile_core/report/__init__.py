@@ -1,0 +1,1 @@
+"""The static HTML report of a run: screens, transition graphs, tasks, trajectories and analysis plots."""

@@ -28,6 +28,7 @@ from openmobile_core.memory.embed import Embedder
 
 _QUERY = re.compile(r"The user query:\s*(.+)")
 MANIFEST = "subsets.json"
+_IMAGE_TAG = "<image>"
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,7 +78,8 @@ def sample_instruction(sample: dict[str, Any]) -> str:
         if message.get("role") == "user":
             m = _QUERY.search(message.get("content", ""))
             if m:
-                return " ".join(m.group(1).split())
+                # The first step's turn ends in the screenshot's tag on the query's own line.
+                return " ".join(m.group(1).replace(_IMAGE_TAG, " ").split())
     raise ConfigError(f"sample {sample.get('id', '?')}: no 'The user query: …' line in its user turn")
 
 

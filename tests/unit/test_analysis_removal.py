@@ -77,8 +77,9 @@ def test_subsets(embedder, tmp_path) -> None:
             r["messages"][1]["content"].split("\n")[0][16:].removesuffix("<image>") for r in rows
         } & set(similar.removed)
         assert all((out / img).is_file() for r in rows for img in r["images"])
-    # the two instructions verbatim in AndroidWorld go first
-    assert set(subsets["minus_similar_20"].removed) == {"Turn wifi off.", "Delete the newest note in Markor."}
+    # the three instructions verbatim in AndroidWorld go first
+    verbatim = {"Turn wifi off.", "Turn bluetooth on.", "Delete the newest note in Markor."}
+    assert set(subsets["minus_similar_20"].removed) < verbatim < set(subsets["minus_similar_40"].removed)
     info = json.loads((out / "dataset_info.json").read_text())
     assert len(info) == 7 and all((out / v["file_name"]).is_file() for v in info.values())
     again = {s.name: s for s in write_subsets(export, tmp_path / "again", benchmark, embedder, seed=5)}

@@ -182,7 +182,7 @@ def write_coverage(result: CoverageResult, out: Path) -> dict[str, Path]:
     by_strategy = {k: v for k, v in result.curves.items() if not k.startswith("app:")}
     coverage_curves(
         by_strategy, paths["plot"],
-        title=f"functionality coverage by strategy (decomposer {result.decomposer}, cos ≥ {result.threshold:g})",
+        title=f"functionality coverage by strategy\n(decomposer {result.decomposer}, cosine ≥ {result.threshold:g})",
     )  # fmt: skip
     by_app = {k[4:]: v for k, v in result.curves.items() if k.startswith("app:")}
     coverage_curves(by_app, paths["apps_plot"], title="functionality coverage per benchmark app")

@@ -97,3 +97,37 @@ def test_coverage_per_strategy_and_app(embedder, tmp_path) -> None:
     assert len(result.covered) + len(result.uncovered) == len(result.benchmark_functionalities)
     paths = write_coverage(result, tmp_path)
     assert paths["plot"].read_bytes()[:4] == b"\x89PNG" and paths["apps_plot"].is_file()
+
+
+def test_model_decomposer_over_the_wire(embedder) -> None:
+    """The decomposer role on a model (the fake OpenAI-compatible server through litellm): replies are
+    validated, the model is named as the decomposer, and an instruction whose reply never validates
+    is counted as failed instead of sinking the analysis."""
+    import json
+    import re
+
+    from tests.fakes.llm import FAST_RETRY, fake_models
+    from tests.fakes.openai_server import FakeOpenAIServer
+
+    def reply(request) -> str:
+        text = re.search(r"Instruction: (.*)", request.text()).group(1)
+        if "garbled" in text:
+            return "I would rather not."
+        phrase = "turn off wifi" if "wifi" in text.lower() else "create calendar event"
+        return json.dumps(
+            {"app": "settings" if "wifi" in text.lower() else "calendar", "functionalities": [phrase]}
+        )
+
+    benchmark = [Instruction("b1", "Turn wifi off."), Instruction("b2", "Create an event in the calendar")]
+    synthetic = [Instruction("s1", "Switch the wifi off please", "com.android.settings", "memory"),
+                 Instruction("s2", "garbled request", "", "memory")]  # fmt: skip
+    with FakeOpenAIServer(reply) as server:
+        client = ModelClient(
+            fake_models(server.base_url, roles=("decomposer",), model="openai/fake-decomposer", reasks=1),
+            retry=FAST_RETRY,
+        )
+        result = coverage(synthetic, benchmark, client, embedder, threshold=0.9, points=2, repeats=1)
+    assert result.decomposer.startswith("openai/fake-decomposer")
+    assert result.benchmark_functionalities == ("turn off wifi", "create calendar event")
+    assert result.covered == ("turn off wifi",) and result.synthetic_failed == 1
+    assert result.final["all"] == 0.5

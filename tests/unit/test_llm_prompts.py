@@ -28,7 +28,7 @@ BEFORE, AFTER, OTHER = b"before-png", b"after-png", b"other-png"
 
 
 def test_prompt_ids_are_unique_and_versioned():
-    assert len(PROMPTS) == 9
+    assert len(PROMPTS) == 10
     for prompt_id, prompt in PROMPTS.items():
         assert prompt.id == prompt_id and prompt.version and prompt.role
         assert get_prompt(prompt_id) is prompt

@@ -284,8 +284,16 @@ def test_offline_generator_on_a_real_app_composes_unverifiable_instructions():
 
 
 def test_no_synthesis_code_reads_the_benchmark_instructions():
+    # Only the analyses (overlap, coverage, removal) read the benchmark, to measure against it; no
+    # other core module names its file or the analysis package's reader of it.
     root = Path(__file__).resolve().parents[2] / "openmobile_core"
-    offenders = [p for p in root.rglob("*.py") if "androidworld_test_instructions" in p.read_text()]
+    names = ("androidworld_test_instructions", "default_benchmark_path", "benchmark_instructions")
+    offenders = [
+        p
+        for p in root.rglob("*.py")
+        if p.relative_to(root).parts[0] not in ("analysis", "report")
+        and any(n in p.read_text() for n in names)
+    ]
     assert offenders == []
 
 

@@ -291,8 +291,7 @@ def test_no_synthesis_code_reads_the_benchmark_instructions():
     offenders = [
         p
         for p in root.rglob("*.py")
-        if p.relative_to(root).parts[0] not in ("analysis", "report")
-        and any(n in p.read_text() for n in names)
+        if p.relative_to(root).parts[0] != "analysis" and any(n in p.read_text() for n in names)
     ]
     assert offenders == []
 

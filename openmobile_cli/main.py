@@ -182,6 +182,7 @@ def _register() -> None:
         commands_analysis,
         commands_devices,
         commands_explore,
+        commands_export,
         commands_llm,
         commands_memory,
         commands_run,
@@ -196,6 +197,7 @@ def _register() -> None:
     commands_sim.register(app)
     commands_memory.register(app)
     commands_synthesize.register(app)
+    commands_export.register(app)
     commands_analysis.register(app)
 
 

@@ -15,6 +15,7 @@ from openmobile_core.llm.offline.generator import ComposerGenerator
 from openmobile_core.llm.offline.goal import OfflineGoal
 from openmobile_core.llm.offline.judge import HeuristicSuccessJudge, HeuristicTaskScorer
 from openmobile_core.llm.offline.reverse import ReverseTemplater
+from openmobile_core.llm.offline.rewriter import TemplateRewriter
 from openmobile_core.llm.offline.text_input import HintTextInput, choose_text
 from openmobile_core.llm.prompts.ping import PingInput, Pong
 
@@ -39,6 +40,7 @@ def default_offline_backend() -> OfflineBackend:
             ReverseTemplater(),
             ComposerGenerator(),
             OfflineGoal(),
+            TemplateRewriter(),
             OfflinePing(),
             RuleDecomposer(),
         ]
@@ -56,6 +58,7 @@ __all__ = [
     "OfflineRole",
     "ReverseTemplater",
     "RuleDecomposer",
+    "TemplateRewriter",
     "TreeAnnotator",
     "annotate_tree",
     "choose_text",

@@ -51,3 +51,21 @@ def test_removal_from_an_export_and_without_one(run_dir, tmp_path) -> None:
                      "minus_random_20": 2, "minus_similar_40": 4, "minus_random_40": 4}  # fmt: skip
     res = CliRunner().invoke(app, ["--data-dir", str(run_dir), "analyze", "removal", "--run", RUN])
     assert res.exit_code == 2 and "dataset_info.json" in res.output
+
+
+def test_removal_from_the_runs_own_export(run_dir) -> None:
+    """``openmobile export`` then ``analyze removal`` with defaults: the subsets come from the real
+    LLaMA-Factory export of the planted run (its successful trajectories)."""
+    res = CliRunner().invoke(
+        app, ["--data-dir", str(run_dir), "export", "--run", RUN, "--min-success", "any"]
+    )
+    assert res.exit_code == 0, res.output
+    data = _json(["--data-dir", str(run_dir), "analyze", "removal", "--run", RUN, "--json"])
+    subsets = {s["name"]: s for s in data["subsets"]}
+    assert subsets["full"]["instructions"] == 6 and not subsets["full"]["removed"]
+    assert len(subsets["minus_similar_40"]["removed"]) == 2  # round(6 · 0.4)
+    assert set(subsets["minus_similar_40"]["removed"]) <= {t for v in INSTRUCTIONS.values() for t in v}
+    out = run_dir / "analysis" / RUN / "removal"
+    rows = json.loads((out / subsets["minus_similar_40"]["file"]).read_text())
+    assert len(rows) == subsets["minus_similar_40"]["samples"] > 0
+    assert all((out / image).is_file() for r in rows for image in r["images"])

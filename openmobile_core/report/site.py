@@ -20,7 +20,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescap
 from PIL import Image
 
 from openmobile_core.analysis.stats import dataset_stats
-from openmobile_core.errors import ConfigError, OpenMobileError
+from openmobile_core.errors import ConfigError
 from openmobile_core.report.graph import draw_graph
 from openmobile_core.report.images import ImageSink
 from openmobile_core.store import Store
@@ -286,7 +286,7 @@ def write_report(
         summary = {"run": run_id, "pages": site.pages, "images": site.sink.written,
                    "missing_images": site.sink.missing, "trajectories": len(site.trajectories)}  # fmt: skip
         (tmp / MARKER_FILE).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    except (OpenMobileError, OSError, ValueError):
+    except BaseException:  # any failure (an interrupt too) leaves no half-built site behind
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     if out.exists():

@@ -119,3 +119,9 @@ def test_report_cli_replaces_an_earlier_report(site, tmp_path) -> None:
         )
         assert res.exit_code == 0, res.output
     assert (target / "index.html").is_file() and "report of run" in res.output
+
+
+def test_a_failed_build_leaves_nothing(tmp_path) -> None:
+    with Store(tmp_path / "d") as store, pytest.raises(ConfigError, match="no run"):
+        write_report(store, "nope", tmp_path / "r")
+    assert not (tmp_path / "r").exists() and not (tmp_path / ".r.building").exists()

@@ -179,6 +179,7 @@ def _noop_cell(counts: tuple[int, int] | None) -> str:
 
 def _register() -> None:
     from openmobile_cli import (
+        commands_analysis,
         commands_devices,
         commands_explore,
         commands_export,
@@ -199,6 +200,7 @@ def _register() -> None:
     commands_synthesize.register(app)
     commands_rollout.register(app)
     commands_export.register(app)
+    commands_analysis.register(app)
 
 
 _register()

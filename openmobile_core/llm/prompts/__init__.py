@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from openmobile_core.errors import ConfigError
 from openmobile_core.llm.prompts.base import Prompt
+from openmobile_core.llm.prompts.functionality_decompose import FUNCTIONALITY_DECOMPOSE
 from openmobile_core.llm.prompts.functionality_extraction import FUNCTIONALITY_EXTRACTION
 from openmobile_core.llm.prompts.mobile_use_step import MOBILE_USE_STEP
 from openmobile_core.llm.prompts.monitor import MONITOR
@@ -26,6 +27,7 @@ PROMPTS: dict[str, Prompt] = {
         SUCCESS_JUDGE,
         TEXT_INPUT,
         PING,
+        FUNCTIONALITY_DECOMPOSE,
     )
 }
 
@@ -38,6 +40,7 @@ def get_prompt(prompt_id: str) -> Prompt:
 
 
 __all__ = [
+    "FUNCTIONALITY_DECOMPOSE",
     "FUNCTIONALITY_EXTRACTION",
     "MOBILE_USE_STEP",
     "MONITOR",

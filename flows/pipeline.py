@@ -1,6 +1,7 @@
 """The stages that exist so far, chained: explore, build the memory of what was explored, synthesize
-tasks from that memory, roll the accepted tasks out (error-intervention switching by default), and
-export the trajectories as a LLaMA-Factory dataset.
+tasks from that memory, roll the accepted tasks out (error-intervention switching by default),
+export the trajectories as a LLaMA-Factory dataset, analyse the run (statistics, benchmark overlap,
+functionality coverage, removal subsets) and write its HTML report.
 
 What ``openmobile run`` runs. A stage with failed shards stops the chain: the next stage would
 build on missing data (``openmobile rerun --failed`` completes them, then run again).
@@ -12,6 +13,7 @@ from typing import Any
 
 from prefect import flow
 
+from flows.analysis import analysis_flow, report_flow
 from flows.explore import explore_flow
 from flows.export import export_flow
 from flows.memory import memory_flow
@@ -33,12 +35,14 @@ def pipeline_flow(
     rollout_strategy: str = "error_intervention",
     rollout_limit: int | None = None,
     export_format: str | None = "llamafactory",
+    analyze: bool = True,
 ) -> dict[str, Any]:
     """Run every stage in ``STAGES`` order as a subflow; returns ``{stage: summary}`` for the stages
     that ran (a stage after one with failed shards is absent). The rollout plays the first
     ``rollout_limit`` accepted tasks per app (all when None) under ``rollout_strategy``; the export
     (``export_format``, None for none) replaces an earlier export of the pipeline in
-    ``<data_dir>/export`` (never a folder that is not an export)."""
+    ``<data_dir>/export`` (never a folder that is not an export); with ``analyze`` the analyses and the
+    report of the run follow (``<data_dir>/analysis/<run>``, ``<data_dir>/report/<run>``)."""
     summaries: dict[str, Any] = {}
     summaries["explore"] = explore_flow(
         run=run, apps=apps, sessions_per_app=sessions_per_app, seed=seed, config=config
@@ -60,4 +64,7 @@ def pipeline_flow(
     if summaries["rollout"]["failed"] or export_format is None:
         return summaries
     summaries["export"] = export_flow(run=run, format=export_format, config=config, overwrite=True)
+    if analyze:
+        summaries["analyze"] = analysis_flow(run=run, config=config, seed=seed)
+        summaries["report"] = report_flow(run=run, config=config, seed=seed)
     return summaries

@@ -36,8 +36,9 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
         simulated phone, build its environment memory, synthesize tasks from it and roll the first
-        accepted tasks of each app out with error-intervention switching and export them as a LLaMA-Factory
-        dataset, with offline models (no emulator, no API key)."""
+        accepted tasks of each app out with error-intervention switching, export them as a LLaMA-Factory
+        dataset, analyse the run and write its HTML report, with offline models (no emulator, no API
+        key)."""
         from flows.explore import plan_explore
         from flows.pipeline import pipeline_flow
 
@@ -129,6 +130,19 @@ def register(app: typer.Typer) -> None:
                 f"{settings.export.dataset_name}_train, template: qwen3_vl_nothink (docs/export.md has the full "
                 "command); other formats: `openmobile export --run "
                 f"{run} --format jsonl|parquet|official --out DIR`",
+                highlight=False,
+            )
+        if "report" in summaries:
+            analysed = summaries["analyze"]
+            overlap = analysed.get("overlap") or {}
+            stats = analysed.get("stats") or {}
+            console.print(
+                f"\n[bold]analyze[/bold]: {stats.get('instructions', 0)} instructions, "
+                f"{stats.get('trajectories', 0)} trajectories, {stats.get('steps', 0)} steps; "
+                f"{overlap.get('share_above', 0.0):.1%} of the instructions above "
+                f"{overlap.get('threshold', 0.7):g} similarity to AndroidWorld's test set "
+                f"(paper: 3.5%); outputs in {analysed['out']}\n"
+                f"report: open {summaries['report']['index']} in a browser (docs/report.md)",
                 highlight=False,
             )
 

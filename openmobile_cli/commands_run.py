@@ -52,11 +52,14 @@ def register(app: typer.Typer) -> None:
                 f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
                 f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
                 f"(models: {_models(settings)}), then building its memory, synthesizing tasks and rolling "
-                f"out the first {rollout_limit} accepted task(s) per app (error_intervention)"
+                f"out the first {rollout_limit} accepted task(s) per app (error_intervention), then exporting, "
+                "analysing and reporting the run"
             )
             sessions_done = lambda: store.count("sessions", "run_id = ?", [run])  # noqa: E731
             with follow(
-                f"run {run}: explore (then memory, synthesize, rollout)", plan.sessions, sessions_done
+                f"run {run}: explore (then memory, synthesize, rollout, export, analyze, report)",
+                plan.sessions,
+                sessions_done,
             ):
                 summaries = pipeline_flow(
                     run=run,

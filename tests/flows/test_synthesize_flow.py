@@ -201,6 +201,13 @@ def test_make_run_synthesizes_every_app_with_the_offline_generator(prefect_serve
     assert {t.strategy for t in trajectories} == {"error_intervention"}
     assert len(trajectories) == ROLLOUT_LIMIT * len(user_packages())
     assert all(t.verified_success is not None for t in trajectories)
+    # ... then exports them for LLaMA-Factory, analyses the run and writes its report.
+    info = json.loads((data_dir / "export" / "dataset_info.json").read_text())
+    assert info and "train: LLaMA-Factory" in result.output
+    assert "report: open" in result.output and "AndroidWorld" in result.output
+    index = data_dir / "report" / "demo" / "index.html"
+    assert index.is_file() and (data_dir / "analysis" / "demo").is_dir()
+    _check_report_in_a_browser(index.parent)
     calls, counts = store.count("llm_calls"), store.table_counts()
     close_all()
     result = runner.invoke(app, ["--data-dir", str(data_dir), "synthesize", "--run", "demo"])
@@ -208,3 +215,20 @@ def test_make_run_synthesizes_every_app_with_the_offline_generator(prefect_serve
     store = store_for(data_dir)
     assert store.count("llm_calls") == calls and store.table_counts() == counts
     close_all()
+
+
+def _check_report_in_a_browser(site) -> None:
+    """The report of the `make run` data dir in headless Chromium: no console errors, every image
+    resolves (only when Chromium is installed; `.ci/run` installs it under CI)."""
+    from tests.unit.report_browser import CHROMIUM, Browser
+
+    if CHROMIUM is None:
+        return
+    browser = Browser()
+    try:
+        for page in sorted(site.glob("*.html"))[:40]:
+            check = browser.check(page)
+            assert check.errors == [], f"{page.name}: {check.errors}"
+            assert all(ok for _, ok in check.images), f"{page.name}: {check.images}"
+    finally:
+        browser.close()

@@ -174,3 +174,17 @@ def test_offline_rewrite_is_a_labelled_template_and_is_skipped_on_rerun():
     assert "first action" in first and "deviation" not in first
     stored = [dataclasses.replace(s, rewrite_producer=r[3]) for s, r in zip(steps, batch, strict=True)]
     assert list(rewrite_steps(client, INSTRUCTION, stored, SHOTS.__getitem__)) == []
+
+
+def test_offline_conclusion_is_the_policys_own_words_for_the_action():
+    # Later steps' history (and the exported task progress) shows the conclusion: it must name the
+    # element as the policy did, not a grid point.
+    client = ModelClient(ModelsConfig())
+    said = _step(
+        0,
+        Action.click(933, 75),
+        raw_response="Thought: open the sort menu.\nAction: \"Click 'Sort by'\"\n<tool_call>{}</tool_call>",
+    )
+    silent = _step(1, Action.click(933, 75), raw_response="")
+    batch = rewrite_steps(client, INSTRUCTION, [said, silent], SHOTS.__getitem__)
+    assert [r[2] for r in batch] == ["Click 'Sort by'.", "I will click the element at grid point [933, 75]."]

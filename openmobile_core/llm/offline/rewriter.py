@@ -7,11 +7,14 @@ on a disclaimer would learn to emit it."""
 from __future__ import annotations
 
 import json
+import re
 
 from openmobile_core.llm.prompts.reasoning_rewrite import RewriteInput, RewrittenReasoning
 from openmobile_core.ui.actions import Action
 
 _HISTORY_SHOWN = 3
+# The policy's own one-line description of its action (the Qwen3-VL reply's `Action: "…"` line).
+_ACTION_LINE = re.compile(r'^Action:\s*"(.+)"\s*$', re.M)
 
 
 def _action_phrase(action: Action) -> str:
@@ -54,7 +57,10 @@ def template_rewrite(inputs: RewriteInput) -> RewrittenReasoning:
     if inputs.original_thought.strip():
         parts.append(f"The acting policy's own reasoning at this step: {inputs.original_thought.strip()}")
     parts.append(f"The next action is to {action}.")
-    conclusion = f"I will {action}."
+    # The conclusion is what later steps' history shows: the policy's own words for the action
+    # (they name the element) when it gave them, else the action spelled out.
+    said = _ACTION_LINE.search(inputs.raw_response or "")
+    conclusion = f"{said.group(1).strip().rstrip('.')}." if said else f"I will {action}."
     return RewrittenReasoning(" ".join(parts), conclusion)
 
 

@@ -14,10 +14,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from openmobile_core.export.options import ExportOptions
-from openmobile_core.store.records.rollout import StepRecord, TrajectoryRecord
+from openmobile_core.store.records.rollout import SWITCHING, StepRecord, TrajectoryRecord, becomes_sample
 from openmobile_core.store.rollout import TrajectoryRepo
-
-SWITCHING: frozenset[str] = frozenset({"random_switch", "error_intervention"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,10 +60,9 @@ def history_line(step: StepRecord, use_rewritten: bool) -> str:
 def _sample_indices(
     t: TrajectoryRecord, steps: list[StepRecord], options: ExportOptions, dropped: Counter[str]
 ) -> tuple[int, ...]:
-    switching = t.strategy in SWITCHING
     out = []
     for s in steps:
-        if switching and s.actor not in options.sample_policies:
+        if not becomes_sample(t.strategy, s.actor, options.sample_policies):
             dropped[f"step:{s.actor}_history_only"] += 1
             continue
         if options.rewrite_reasoning and s.rewritten_thought is not None and not s.rewritten_thought.strip():

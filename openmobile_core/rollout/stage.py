@@ -24,7 +24,7 @@ from openmobile_core.rollout.rewrite import rewrite_steps
 from openmobile_core.rollout.strategies import make_controller, strategy_rng
 from openmobile_core.rollout.verify import Verdict, verify
 from openmobile_core.store.db import Store
-from openmobile_core.store.records.rollout import StepRecord, TrajectoryRecord, trajectory_id
+from openmobile_core.store.records.rollout import StepRecord, TrajectoryRecord, becomes_sample, trajectory_id
 from openmobile_core.store.records.tasks import TaskRecord
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.tasks import TaskRepo
@@ -215,10 +215,12 @@ def _trajectory(
 
 
 def sample_steps(trajectory: TrajectoryRecord, steps: Sequence[StepRecord]) -> list[StepRecord]:
-    """The steps that become training samples: the expert's, in done successful trajectories."""
+    """The steps that become training samples (the rule the export applies, with its default
+    ``sample_policies``): in done successful trajectories, the expert's steps of a switching strategy,
+    every step of a single-policy one (a self-evolution learner's too)."""
     if trajectory.status != "done" or not trajectory.success:
         return []
-    return [s for s in steps if s.actor == "expert"]
+    return [s for s in steps if becomes_sample(trajectory.strategy, s.actor)]
 
 
 def _rewrite_samples(

@@ -136,6 +136,10 @@ def test_four_strategies_measure_the_papers_ordering(data_dir: Path, capsys) -> 
         assert expert_ok
         for s in repo.steps(expert_ok[0].id):
             assert s.rewritten_thought and s.rewrite_producer is not None and s.rewrite_producer.is_offline
+        # Self-evolution's learner plays alone: each of its steps is a sample, so each is rewritten.
+        learner_ok = [t for t in repo.trajectories(RUN, strategy="self_evolution") if t.success]
+        assert learner_ok
+        assert all(s.actor == "learner" and s.rewritten_thought for s in repo.steps(learner_ok[0].id))
         # A second run skips every task and rewrites nothing again.
         again = roll(store, device, tasks, RolloutConfig(strategy="expert", planner_budget=BUDGET))
         assert sum(r.played for r in again) == 0 and sum(r.skipped for r in again) == len(ids)

@@ -8,6 +8,7 @@ pixel action is always recoverable with the one divisor.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -17,6 +18,8 @@ from openmobile_core.ui.actions import Action
 
 Strategy = Literal["expert", "self_evolution", "random_switch", "error_intervention"]
 STRATEGIES: tuple[str, ...] = ("expert", "self_evolution", "random_switch", "error_intervention")
+# Strategies where two policies share an episode; in the others one policy plays every step.
+SWITCHING: frozenset[str] = frozenset({"random_switch", "error_intervention"})
 Actor = Literal["expert", "learner"]
 # done: the episode ran to an end (terminate, answer, step limit, a guard); failed: it could not be
 # played (a permanent model or device error after the episode's attempts), with the error kept.
@@ -114,6 +117,13 @@ class TrajectoryRecord:
     error: str | None = None
     judge_producer: Producer | None = None
     final_screenshot_sha: str | None = None
+
+
+def becomes_sample(strategy: str, actor: str, sample_policies: Sequence[str] = ("expert",)) -> bool:
+    """Whether a step of ``actor`` becomes a training sample: in a switching strategy only the
+    ``sample_policies``' steps do (the others stay in the history), in a single-policy strategy every
+    step does. The one rule the rollout's rewrite and the export share."""
+    return strategy not in SWITCHING or actor in sample_policies
 
 
 def trajectory_id(run_id: str, task_id: str, strategy: str, round: int) -> str:

@@ -7,10 +7,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 from prefect.artifacts import create_link_artifact, create_markdown_artifact
 
-from flows.entry import configure_process, run_settings
+from flows.entry import configure_process, flow_settings, run_settings
+from flows.naming import flow_run_namer
 from flows.sharding import artifact_key
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -24,7 +25,7 @@ def analysis_dir(settings: Settings, run: str, out: str | None = None) -> Path:
     return Path(out) if out else settings.data_dir / "analysis" / run
 
 
-@flow(name="analyze", log_prints=True)
+@flow(name="analyze", flow_run_name=flow_run_namer("analyze"), log_prints=True)
 def analysis_flow(
     run: str,
     config: dict[str, Any] | None = None,
@@ -36,7 +37,7 @@ def analysis_flow(
 ) -> dict[str, Any]:
     """Run the ``analyses`` of ``run`` (default: all; ``removal`` only when the export exists, default
     ``<data-dir>/export``) into ``out`` (default ``<data-dir>/analysis/<run>``)."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
     wanted = list(analyses or ANALYSES)
@@ -59,7 +60,7 @@ def analysis_flow(
                 run, settings, str(source), str(target / "removal"), benchmark
             )
         else:
-            print(f"removal subsets skipped: no LLaMA-Factory export at {source}")
+            get_run_logger().info(f"removal subsets skipped: no LLaMA-Factory export at {source}")
             results["removal"] = None
     _publish(run, results)
     return results
@@ -89,7 +90,7 @@ def _publish(run: str, results: dict[str, Any]) -> None:
     )
 
 
-@flow(name="report", log_prints=True)
+@flow(name="report", flow_run_name=flow_run_namer("report"), log_prints=True)
 def report_flow(
     run: str,
     config: dict[str, Any] | None = None,
@@ -99,7 +100,7 @@ def report_flow(
 ) -> dict[str, Any]:
     """Write the HTML report of ``run`` (default ``<data-dir>/report/<run>``, with the analysis output
     of ``analysis`` or ``<data-dir>/analysis/<run>``) and publish its index as a link artifact."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
     target = Path(out) if out else settings.data_dir / "report" / run
@@ -111,5 +112,5 @@ def report_flow(
         link=index.as_uri(), link_text=f"report of run {run}", key=artifact_key("report", run),
         description=f"{result['pages']} pages, {result['images']} images",
     )  # fmt: skip
-    print(f"report of run {run}: {index}")
+    get_run_logger().info(f"report of run {run}: {index}")
     return result

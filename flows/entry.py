@@ -3,13 +3,24 @@
 from __future__ import annotations
 
 import os
+from typing import Any
 
-from openmobile_core.config import ROLES, Settings
+from openmobile_core.config import ROLES, Settings, load_config
 from openmobile_core.errors import ConfigError
 from openmobile_core.llm.transport import LOCAL_COST_MAP_ENV, configure_litellm
 from openmobile_core.memory.embed import LITELLM_PREFIX
 from openmobile_core.store.runs import RunRepo, validate_run_name
 from tasks.runtime import store_for
+
+
+def flow_settings(config: dict[str, Any] | None) -> Settings:
+    """The settings a flow runs with: ``config`` (the effective configuration the CLI read, as JSON
+    data), or, for a flow run that a deployment started (``config`` None), this host's own
+    configuration: ``OPENMOBILE_CONFIG`` or ``./openmobile.yaml`` with ``OPENMOBILE_…`` variables, as
+    the CLI would read it on this host."""
+    if config is not None:
+        return Settings.model_validate(config)
+    return load_config(None, {}, env=os.environ)
 
 
 def uses_litellm(settings: Settings) -> bool:

@@ -10,10 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
-from flows.entry import configure_process, run_settings
+from flows.entry import configure_process, flow_settings, run_settings
+from flows.naming import flow_run_namer, shard_tags
 from flows.sharding import ShardPlan, collect, open_shards, plan_shards, publish_table
 from openmobile_core.config import ExploreConfig, Settings
 from openmobile_core.device.pool import app_labels
@@ -94,7 +95,12 @@ def _share(part: int, total: int) -> str:
     return f"{part}/{total} ({part / total:.0%})" if total else "0/0"
 
 
-@flow(name="explore", task_runner=ThreadPoolTaskRunner(max_workers=16), log_prints=True)
+@flow(
+    name="explore",
+    flow_run_name=flow_run_namer("explore"),
+    task_runner=ThreadPoolTaskRunner(max_workers=16),
+    log_prints=True,
+)
 def explore_flow(
     run: str,
     apps: list[str] | None = None,
@@ -114,7 +120,7 @@ def explore_flow(
     own; a different one is refused). ``shard_params`` (app → recorded params) runs those shards
     with their own parameters (``rerun`` passes them). Shards done with the same params are skipped.
     """
-    settings = Settings.model_validate(config or {}).with_overrides(
+    settings = flow_settings(config).with_overrides(
         {
             "explore.sessions_per_app": sessions_per_app,
             "explore.steps": steps,
@@ -131,7 +137,7 @@ def explore_flow(
     open_shards(runs, plan.shards)
     pool = pool_for(settings.devices, settings.seed)
     explore = settings.explore
-    print(
+    get_run_logger().info(
         f"explore run {run} (seed {settings.seed}): {len(plan.labels)} apps × {explore.sessions_per_app} "
         f"sessions × {explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), "
         f"policy {explore.policy}"
@@ -140,7 +146,8 @@ def explore_flow(
     futures = {}
     for work in plan.shards.todo:
         one = shard_settings(settings, work.params)
-        futures[work.app] = task.submit(run, work.app, work.shard_id, one.explore.sessions_per_app, one)
+        with shard_tags(run, STAGE, work.app):
+            futures[work.app] = task.submit(run, work.app, work.shard_id, one.explore.sessions_per_app, one)
 
     summary = collect(STAGE, run, futures, list(plan.shards.skipped))
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary(run)}
@@ -162,5 +169,5 @@ def explore_flow(
     publish_table(STAGE, run, rows)
     noop = ExplorationRepo(store).noop_share(run)
     if noop is not None:
-        print(f"explore run {run}: {noop:.1%} of steps changed nothing (no-op steps)")
+        get_run_logger().info(f"explore run {run}: {noop:.1%} of steps changed nothing (no-op steps)")
     return summary.as_dict()

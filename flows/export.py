@@ -9,9 +9,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 
-from flows.entry import configure_process, run_settings
+from flows.entry import configure_process, flow_settings, run_settings
+from flows.naming import flow_run_namer
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.export.options import FORMATS, ExportOptions
@@ -66,7 +67,7 @@ def export_options(
     )
 
 
-@flow(name="export", log_prints=True)
+@flow(name="export", flow_run_name=flow_run_namer("export"), log_prints=True)
 def export_flow(
     run: str,
     format: str = "llamafactory",
@@ -82,7 +83,7 @@ def export_flow(
 ) -> dict[str, Any]:
     """Export ``run`` as ``format`` (llamafactory | jsonl | parquet | official) into ``out`` (default
     ``<data_dir>/export``)."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, None, must_exist=True)
     options = export_options(
@@ -98,22 +99,22 @@ def export_flow(
         overwrite=overwrite,
     )
     summary = with_retries(export_run_task, settings.orchestration)(run, settings, options)
-    print(
+    get_run_logger().info(
         f"export run {run}: {summary['samples']} samples from {summary['trajectories']} trajectories "
         f"({summary['format']}) in {summary['out']}"
     )
     return summary
 
 
-@flow(name="import-official", log_prints=True)
+@flow(name="import-official", flow_run_name=flow_run_namer("import-official"), log_prints=True)
 def import_official_flow(source: str, run: str, config: dict[str, Any] | None = None) -> dict[str, Any]:
     """Read the official OpenMobile code's rollout folders under ``source`` into run ``run``."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     validate_run_name(run)
     if not Path(source).is_dir():
         raise ConfigError(f"{source} is not a folder of official OpenMobile rollouts")
     summary = with_retries(import_official_task, settings.orchestration)(run, settings, source)
-    print(
+    get_run_logger().info(
         f"import-official into run {run}: {summary['trajectories']} trajectories, skipped {summary['skipped']}"
     )
     return summary

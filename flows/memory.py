@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
-from flows.entry import configure_process, run_settings
+from flows.entry import configure_process, flow_settings, run_settings
+from flows.naming import flow_run_namer, shard_tags
 from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -50,7 +51,12 @@ def memory_targets(settings: Settings, run: str, apps: list[str] | None) -> list
     return list(apps or explored)
 
 
-@flow(name="memory", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
+@flow(
+    name="memory",
+    flow_run_name=flow_run_namer("memory"),
+    task_runner=ThreadPoolTaskRunner(max_workers=4),
+    log_prints=True,
+)
 def memory_flow(
     run: str,
     apps: list[str] | None = None,
@@ -63,7 +69,7 @@ def memory_flow(
     flow: the run keeps its own. A done shard whose inputs are unchanged is skipped; screens annotated
     by another producer than the configured annotator are re-annotated; ``reannotate`` redoes every
     shard and every screen, past the response cache."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
     store = store_for(settings.data_dir)
@@ -77,12 +83,15 @@ def memory_flow(
     }
     plan = plan_shards(runs, run, STAGE, asked, honour_asked, redo=reannotate)
     open_shards(runs, plan)
-    print(
+    get_run_logger().info(
         f"memory run {run}: {len(targets)} app(s), {len(plan.skipped)} done earlier; annotator "
         f"{settings.models.annotator.model}, embeddings {settings.memory.embedding_model}"
     )
     task = with_retries(memory_app_task, settings.orchestration)
-    futures = {w.app: task.submit(run, w.app, w.shard_id, settings, reannotate) for w in plan.todo}
+    futures = {}
+    for w in plan.todo:
+        with shard_tags(run, STAGE, w.app):
+            futures[w.app] = task.submit(run, w.app, w.shard_id, settings, reannotate)
     summary = collect(STAGE, run, futures, list(plan.skipped))
     rows = []
     for app in targets:

@@ -1,70 +1,252 @@
-"""The stages that exist so far, chained: explore, build the memory of what was explored, synthesize
-tasks from that memory, roll the accepted tasks out (error-intervention switching by default),
-export the trajectories as a LLaMA-Factory dataset, analyse the run (statistics, benchmark overlap,
-functionality coverage, removal subsets) and write its HTML report.
+"""The pipeline flow: explore → memory → synthesize → rollout → export (→ analyze → report), each
+stage a subflow that skips the shards it has done, under one parameter model.
 
-What ``openmobile run`` runs. A stage with failed shards stops the chain: the next stage would
-build on missing data (``openmobile rerun --failed`` completes them, then run again).
+A stage whose shards partly failed lets the later stages run for the apps that succeeded; the
+flow run then ends ``Failed`` with a table of what failed (``PipelineFailed``), so one bad app never
+blocks the rest and nothing is silently dropped. What ``openmobile run`` and the ``pipeline``
+deployment run; a retry of a failed pipeline run (the UI's "Retry") re-runs only the failed shards.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, Literal
 
-from prefect import flow
+from prefect import flow, get_run_logger
+from prefect.artifacts import create_markdown_artifact, create_table_artifact
+from pydantic import BaseModel, ConfigDict, Field
 
 from flows.analysis import analysis_flow, report_flow
+from flows.entry import flow_settings
 from flows.explore import explore_flow
-from flows.export import export_flow
+from flows.export import default_out, export_flow
 from flows.memory import memory_flow
+from flows.naming import flow_run_namer, stage_tags
 from flows.rollout import accepted_tasks, rollout_flow
+from flows.sharding import artifact_key, split_shard_name
 from flows.synthesize import synthesize_flow
-from openmobile_core.config import Settings
+from openmobile_core.errors import OpenMobileError
 
-# Stage families in pipeline order (rollout's stages are ``rollout.<strategy>[.r<round>]``).
+# Stage families with shards, in pipeline order (rollout's stages are ``rollout.<strategy>[.r<round>]``).
 STAGES = ("explore", "memory", "synthesize", "rollout")
+# Every step of the pipeline, in order (the ones after rollout have no shards).
+STEPS = (*STAGES, "export", "analyze", "report")
+
+_FROZEN = ConfigDict(frozen=True, extra="forbid")
 
 
-@flow(name="pipeline", log_prints=True)
+class StageSwitches(BaseModel):
+    """Which stages the pipeline runs; a stage switched off uses what the run already holds."""
+
+    model_config = _FROZEN
+    explore: bool = True
+    memory: bool = True
+    synthesize: bool = True
+    rollout: bool = True
+    export: bool = True
+    analyze: bool = Field(default=True, description="the analyses and the HTML report")
+
+
+class StageBudgets(BaseModel):
+    """Per-stage budgets; None keeps the configuration's value."""
+
+    model_config = _FROZEN
+    sessions_per_app: int | None = Field(default=None, ge=1, description="exploration sessions per app")
+    steps: int | None = Field(default=None, ge=1, description="steps per exploration session")
+    max_screens_per_app: int | None = Field(default=None, ge=1, description="synthesis sources per app")
+    rollout_limit: int | None = Field(
+        default=None, ge=1, description="accepted tasks per app rolled out (None: all)"
+    )
+
+
+class PipelineParams(BaseModel):
+    """The pipeline's one parameter (a form in the Prefect UI's "Run")."""
+
+    model_config = _FROZEN
+    run: str = Field(default="nightly", pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$", description="run id")
+    apps: list[str] | None = Field(default=None, description="packages (None: explore.apps)")
+    devices: str | None = Field(default=None, description="device pool spec: sim:N | adb:SERIAL,… | adb:auto")
+    strategy: Literal["expert", "self_evolution", "random_switch", "error_intervention"] = (
+        "error_intervention"
+    )
+    stages: StageSwitches = StageSwitches()
+    budgets: StageBudgets = StageBudgets()
+    export_format: Literal["llamafactory", "jsonl", "parquet", "official"] = "llamafactory"
+    seed: int | None = Field(default=None, description="seed of a new run (an existing run keeps its own)")
+
+
+class PipelineFailed(OpenMobileError):
+    """Some shards (or a stage after rollout) failed; the rest of the pipeline ran. Carries what ran
+    (``summaries``) and what failed (``failures``: stage, shard, app, error rows)."""
+
+    transient = False
+
+    def __init__(self, run: str, failures: list[dict[str, str]], summaries: dict[str, Any]) -> None:
+        self.run = run
+        self.failures = failures
+        self.summaries = summaries
+        lines = [f"  {f['stage']} {f['shard']}: {f['error'][:300]}" for f in failures]
+        super().__init__(
+            f"pipeline run {run}: {len(failures)} failed shard(s) or stage(s); the others completed "
+            f"(`openmobile rerun --failed --run {run}` re-runs only these):\n" + "\n".join(lines)
+        )
+
+
+def _failures(summary: dict[str, Any]) -> list[dict[str, str]]:
+    stage = str(summary.get("stage", ""))
+    return [
+        {"stage": stage, "shard": name, "app": split_shard_name(name)[0], "error": error}
+        for name, error in sorted(summary["failed"].items())
+    ]
+
+
+def _succeeded(summary: dict[str, Any]) -> list[str]:
+    """The apps a stage completed (done now or earlier), without any app that has a failed shard."""
+    failed = {split_shard_name(n)[0] for n in summary["failed"]}
+    apps = [split_shard_name(n)[0] for n in [*summary["done"], *summary["skipped"]]]
+    return [a for a in dict.fromkeys(apps) if a not in failed]
+
+
+@flow(name="pipeline", flow_run_name=flow_run_namer("pipeline"), log_prints=True)
 def pipeline_flow(
-    run: str,
-    apps: list[str] | None = None,
-    sessions_per_app: int | None = None,
-    seed: int | None = None,
+    params: PipelineParams = PipelineParams(),
     config: dict[str, Any] | None = None,
-    rollout_strategy: str = "error_intervention",
-    rollout_limit: int | None = None,
-    export_format: str | None = "llamafactory",
-    analyze: bool = True,
 ) -> dict[str, Any]:
-    """Run every stage in ``STAGES`` order as a subflow; returns ``{stage: summary}`` for the stages
-    that ran (a stage after one with failed shards is absent). The rollout plays the first
-    ``rollout_limit`` accepted tasks per app (all when None) under ``rollout_strategy``; the export
-    (``export_format``, None for none) replaces an earlier export of the pipeline in
-    ``<data_dir>/export`` (never a folder that is not an export); with ``analyze`` the analyses and the
-    report of the run follow (``<data_dir>/analysis/<run>``, ``<data_dir>/report/<run>``)."""
+    """Run the switched-on stages of ``params`` in order for ``params.run``; returns ``{step:
+    summary}``. ``config`` is the effective configuration (None: this host's, as the CLI reads it).
+    Raises ``PipelineFailed`` (the flow run ends Failed) when any shard or later step failed, after
+    every stage has run for the apps that succeeded."""
+    log = get_run_logger()
+    run, on, budgets = params.run, params.stages, params.budgets
+    settings = flow_settings(config)
+    if params.devices:
+        settings = settings.with_overrides({"devices.spec": params.devices})
+    config = settings.model_dump(mode="json")
+    seed = params.seed
     summaries: dict[str, Any] = {}
-    summaries["explore"] = explore_flow(
-        run=run, apps=apps, sessions_per_app=sessions_per_app, seed=seed, config=config
-    )
-    if summaries["explore"]["failed"]:
-        return summaries
-    summaries["memory"] = memory_flow(run=run, seed=seed, config=config)
-    if summaries["memory"]["failed"]:
-        return summaries
-    summaries["synthesize"] = synthesize_flow(run=run, seed=seed, config=config)
-    if summaries["synthesize"]["failed"]:
-        return summaries
-    if not accepted_tasks(Settings.model_validate(config or {}), run):
-        print(f"run {run}: no accepted tasks, nothing to roll out")
-        return summaries
-    summaries["rollout"] = rollout_flow(
-        run=run, strategy=rollout_strategy, limit=rollout_limit, seed=seed, config=config
-    )
-    if summaries["rollout"]["failed"] or export_format is None:
-        return summaries
-    summaries["export"] = export_flow(run=run, format=export_format, config=config, overwrite=True)
-    if analyze:
-        summaries["analyze"] = analysis_flow(run=run, config=config, seed=seed)
-        summaries["report"] = report_flow(run=run, config=config, seed=seed)
+    failures: list[dict[str, str]] = []
+    apps: list[str] | None = params.apps  # None: every app the stage finds in the run
+
+    def ran(step: str, summary: dict[str, Any]) -> list[str]:
+        summaries[step] = summary
+        failures.extend(_failures(summary))
+        return _succeeded(summary)
+
+    if on.explore:
+        with stage_tags(run, "explore"):
+            apps = ran(
+                "explore",
+                explore_flow(
+                    run=run,
+                    apps=apps,
+                    sessions_per_app=budgets.sessions_per_app,
+                    steps=budgets.steps,
+                    seed=seed,
+                    config=config,
+                ),
+            )
+    if on.memory and _any(apps):
+        with stage_tags(run, "memory"):
+            apps = ran("memory", memory_flow(run=run, apps=apps, seed=seed, config=config))
+            if "*" in (apps or []):  # one global memory shard (memory.per_app: false) covers every app
+                apps = None
+    if on.synthesize and _any(apps):
+        with stage_tags(run, "synthesize"):
+            apps = ran(
+                "synthesize",
+                synthesize_flow(
+                    run=run, apps=apps, seed=seed, config=config, max_screens=budgets.max_screens_per_app
+                ),
+            )
+    if on.rollout and _any(apps):
+        accepted = accepted_tasks(settings, run)
+        playable = [a for a in (apps if apps is not None else accepted) if a in accepted]
+        if not playable:
+            log.info(
+                "run %s: no accepted tasks for %s; nothing to roll out", run, ", ".join(apps or ["any app"])
+            )
+        else:
+            with stage_tags(run, "rollout"):
+                ran(
+                    "rollout",
+                    rollout_flow(
+                        run=run,
+                        strategy=params.strategy,
+                        apps=playable,
+                        limit=budgets.rollout_limit,
+                        seed=seed,
+                        config=config,
+                    ),
+                )
+    if on.export:
+        _step(summaries, failures, run, "export", lambda: export_flow(
+            run=run, format=params.export_format, config=config, overwrite=True
+        ))  # fmt: skip
+    if on.analyze:
+        _step(summaries, failures, run, "analyze", lambda: analysis_flow(run=run, config=config, seed=seed))
+        _step(summaries, failures, run, "report", lambda: report_flow(run=run, config=config, seed=seed))
+
+    _publish(run, summaries, failures, str(default_out(settings)) if "export" in summaries else None)
+    if failures:
+        raise PipelineFailed(run, failures, summaries)
     return summaries
+
+
+def _any(apps: list[str] | None) -> bool:
+    """Whether a stage has apps to work on (None means every app of the run)."""
+    return apps is None or bool(apps)
+
+
+def _step(
+    summaries: dict[str, Any],
+    failures: list[dict[str, str]],
+    run: str,
+    step: str,
+    call: Callable[[], dict[str, Any]],
+) -> None:
+    """Run a step that has no shards (export, analyze, report); its failure is a row, not the end."""
+    try:
+        with stage_tags(run, step):
+            summaries[step] = call()
+    except OpenMobileError as exc:
+        failures.append({"stage": step, "shard": "-", "app": "-", "error": f"{type(exc).__name__}: {exc}"})
+
+
+def _publish(
+    run: str, summaries: dict[str, Any], failures: list[dict[str, str]], export_dir: str | None
+) -> None:
+    """The pipeline's markdown summary artifact (and, when something failed, the failure table)."""
+    lines = [f"# Pipeline run `{run}`", "", "| step | done | done earlier | failed |", "|---|---|---|---|"]
+    for step in STEPS:
+        s = summaries.get(step)
+        if isinstance(s, dict) and "done" in s:
+            lines.append(
+                f"| {s.get('stage', step)} | {len(s['done'])} | {len(s['skipped'])} | {len(s['failed'])} |"
+            )
+        elif s is not None:
+            lines.append(f"| {step} | yes | | |")
+        elif any(f["stage"] == step for f in failures):
+            lines.append(f"| {step} | | | failed |")
+    export = summaries.get("export")
+    if export_dir and isinstance(export, dict):
+        lines += ["", f"Export: {export.get('samples', 0)} samples from {export.get('trajectories', 0)} "
+                  f"trajectories in [`{export_dir}`](file://{export_dir})"]  # fmt: skip
+    report = summaries.get("report")
+    if isinstance(report, dict) and report.get("index"):
+        lines += ["", f"Report: [`{report['index']}`](file://{report['index']})"]
+    if failures:
+        lines += [
+            "",
+            f"**{len(failures)} failed** — `openmobile rerun --failed --run {run}` re-runs only these:",
+            "",
+        ]
+        lines += ["| stage | shard | error |", "|---|---|---|"]
+        lines += [f"| {f['stage']} | {f['shard']} | {f['error'][:200].replace('|', '/')} |" for f in failures]
+        create_table_artifact(
+            table=failures,
+            key=artifact_key("pipeline", run, "failed"),
+            description=f"what failed in run {run}",
+        )
+    create_markdown_artifact(
+        markdown="\n".join(lines), key=artifact_key("pipeline", run), description=f"pipeline run {run}"
+    )

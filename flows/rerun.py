@@ -7,11 +7,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 
-from flows.entry import run_settings
+from flows.entry import flow_settings, run_settings
 from flows.explore import explore_flow
 from flows.memory import memory_flow
+from flows.naming import flow_run_namer
 from flows.pipeline import STAGES
 from flows.rollout import rollout_flow
 from flows.synthesize import synthesize_flow
@@ -21,10 +22,10 @@ from openmobile_core.store.runs import RunRepo, Shard
 from tasks.runtime import store_for
 
 # stage → how to rerun its failed shards: (run, shards, seed, config) → the stage's summary.
-Rerunner = Callable[[str, list[Shard], int | None, dict[str, Any]], dict[str, Any]]
+Rerunner = Callable[[str, list[Shard], int | None, dict[str, Any] | None], dict[str, Any]]
 
 
-def _rerun_explore(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any]) -> dict:
+def _rerun_explore(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
     return explore_flow(
         run=run,
         apps=[s.app for s in shards],
@@ -34,11 +35,11 @@ def _rerun_explore(run: str, shards: list[Shard], seed: int | None, config: dict
     )
 
 
-def _rerun_memory(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any]) -> dict:
+def _rerun_memory(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
     return memory_flow(run=run, apps=[s.app for s in shards], seed=seed, config=config)
 
 
-def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any]) -> dict:
+def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
     """Each failed shard again with the strategy and source budget it recorded (one flow per strategy)."""
     by_strategy: dict[str, list[Shard]] = {}
     for s in shards:
@@ -57,7 +58,7 @@ def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: d
     return _merged(summaries)
 
 
-def _rerun_rollout(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any]) -> dict:
+def _rerun_rollout(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
     """Each failed shard again with its recorded strategy, round, task ids and rollout config (the
     shards of one stage share a strategy and round; one flow per recorded rollout config)."""
     by_config: dict[str, list[Shard]] = {}
@@ -137,7 +138,7 @@ def plan_rerun(
     return RerunPlan(run, {stage: [s for s in shards if s.stage == stage] for stage in order})
 
 
-@flow(name="rerun", log_prints=True)
+@flow(name="rerun", flow_run_name=flow_run_namer("rerun"), log_prints=True)
 def rerun_flow(
     run: str | None = None,
     seed: int | None = None,
@@ -146,10 +147,10 @@ def rerun_flow(
 ) -> dict:
     """Re-submit the failed shards of ``run`` (default: the latest; only ``stages`` when given);
     returns ``{stage: summary}``."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     plan = plan_rerun(settings, run, seed, stages)
     summaries: dict[str, Any] = {}
     for stage, shards in plan.failed.items():
-        print(f"re-submitting {len(shards)} failed {stage} shard(s) of run {plan.run}")
-        summaries[stage] = RERUNNERS[stage_family(stage)](plan.run, shards, seed, config or {})
+        get_run_logger().info(f"re-submitting {len(shards)} failed {stage} shard(s) of run {plan.run}")
+        summaries[stage] = RERUNNERS[stage_family(stage)](plan.run, shards, seed, config)
     return summaries

@@ -14,11 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 from prefect.artifacts import create_table_artifact
 from prefect.task_runners import ThreadPoolTaskRunner
 
-from flows.entry import configure_process, run_settings
+from flows.entry import configure_process, flow_settings, run_settings
+from flows.naming import flow_run_namer, shard_tags
 from flows.sharding import (
     ShardPlan,
     artifact_key,
@@ -180,7 +181,12 @@ def plan_rollout(
     return RolloutPlan(settings, stage, shards, tuple(t for ids in tasks.values() for t in ids))
 
 
-@flow(name="rollout", task_runner=ThreadPoolTaskRunner(max_workers=16), log_prints=True)
+@flow(
+    name="rollout",
+    flow_run_name=flow_run_namer("rollout", "strategy"),
+    task_runner=ThreadPoolTaskRunner(max_workers=16),
+    log_prints=True,
+)
 def rollout_flow(
     run: str,
     strategy: str | None = None,
@@ -198,7 +204,7 @@ def rollout_flow(
     ``shard_params`` reruns those shards with their recorded params; ``redo`` replays tasks whose
     trajectory is done. Returns the stage summary with ``stage``, ``task_ids`` and ``table`` (the
     strategy table over this call's tasks)."""
-    settings = Settings.model_validate(config or {})
+    settings = flow_settings(config)
     configure_process(settings)
     plan = plan_rollout(
         settings,
@@ -216,18 +222,19 @@ def rollout_flow(
     store = store_for(settings.data_dir)
     open_shards(RunRepo(store), plan.shards)
     cfg = settings.rollout
-    print(
+    get_run_logger().info(
         f"rollout run {run}: {plan.total} task(s) in {len(plan.shards.todo) + len(plan.shards.skipped)} "
         f"shard(s), {len(plan.shards.skipped)} done earlier; strategy {cfg.strategy} round {cfg.round} on "
         f"{settings.devices.spec}; expert {settings.models.expert.model}, learner {settings.models.learner.model}"
     )
     task = with_retries(rollout_shard_task, settings.orchestration)
-    futures = {
-        w.app: task.submit(
-            run, w.app, split_shard_name(w.app)[0], w.shard_id, list(w.params["task_ids"]), settings, redo
-        )
-        for w in plan.shards.todo
-    }
+    futures = {}
+    for w in plan.shards.todo:
+        app = split_shard_name(w.app)[0]
+        with shard_tags(run, plan.stage, app):
+            futures[w.app] = task.submit(
+                run, w.app, app, w.shard_id, list(w.params["task_ids"]), settings, redo
+            )
     summary = collect(plan.stage, run, futures, list(plan.shards.skipped))
     repo = TrajectoryRepo(store)
     played = {t.task_id: t for t in repo.trajectories(run, strategy=cfg.strategy, round=cfg.round)}

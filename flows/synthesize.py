@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from prefect import flow
+from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
-from flows.entry import configure_process, run_settings
+from flows.entry import configure_process, flow_settings, run_settings
+from flows.naming import flow_run_namer, shard_tags
 from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import ROLES, Settings
 from openmobile_core.errors import ConfigError
@@ -78,7 +79,12 @@ def synthesize_params(settings: Settings, budget: int, functionalities: int) -> 
     }
 
 
-@flow(name="synthesize", task_runner=ThreadPoolTaskRunner(max_workers=4), log_prints=True)
+@flow(
+    name="synthesize",
+    flow_run_name=flow_run_namer("synthesize"),
+    task_runner=ThreadPoolTaskRunner(max_workers=4),
+    log_prints=True,
+)
 def synthesize_flow(
     run: str,
     apps: list[str] | None = None,
@@ -92,7 +98,7 @@ def synthesize_flow(
     memory). ``strategy`` and ``max_screens`` override ``synthesis.strategy`` and
     ``synthesis.max_screens_per_app``; ``budgets`` (app → sources, what a rerun passes) overrides
     the split of the per-app and per-run caps."""
-    settings = synthesis_settings(Settings.model_validate(config or {}), strategy, max_screens)
+    settings = synthesis_settings(flow_settings(config), strategy, max_screens)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
     store = store_for(settings.data_dir)
@@ -106,15 +112,17 @@ def synthesize_flow(
     asked = {app: synthesize_params(settings, split[app], built[app]) for app in targets}
     plan = plan_shards(runs, run, STAGE, asked, honour_asked)
     open_shards(runs, plan)
-    print(
+    get_run_logger().info(
         f"synthesize run {run}: {len(targets)} app(s), {len(plan.skipped)} done earlier; strategy "
         f"{cfg.strategy}, generator {settings.models.generator.model}, judge {settings.models.judge.model}"
     )
     task = with_retries(synthesize_app_task, settings.orchestration)
-    futures = {
-        w.app: task.submit(run, w.app, w.shard_id, settings, cfg.strategy, int(w.params["budget"]))
-        for w in plan.todo
-    }
+    futures = {}
+    for w in plan.todo:
+        with shard_tags(run, STAGE, w.app):
+            futures[w.app] = task.submit(
+                run, w.app, w.shard_id, settings, cfg.strategy, int(w.params["budget"])
+            )
     summary = collect(STAGE, run, futures, list(plan.skipped))
     publish_table(STAGE, run, [_row(app, summary.done.get(app), summary.failed.get(app)) for app in targets])
     return {**summary.as_dict(), "strategy": cfg.strategy}

@@ -10,8 +10,9 @@ from rich.table import Table
 from openmobile_cli.context import err_console, print_table
 
 
-def report(summary: dict[str, Any], stage: str) -> None:
-    """Print the outcome; exit 1 naming the shards that remain failed."""
+def report(summary: dict[str, Any], stage: str, *, exit_on_failure: bool = True) -> None:
+    """Print the outcome; exit 1 naming the shards that remain failed (unless ``exit_on_failure`` is
+    off: the pipeline prints its own failure table at the end)."""
     table = Table(title=f"{stage} run {summary['run']}")
     table.add_column("shard", no_wrap=True)
     table.add_column("status")
@@ -28,4 +29,5 @@ def report(summary: dict[str, Any], stage: str) -> None:
             f"rerun them with: openmobile rerun --failed --run {summary['run']}",
             highlight=False,
         )
-        raise typer.Exit(1)
+        if exit_on_failure:
+            raise typer.Exit(1)

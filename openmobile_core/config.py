@@ -320,8 +320,26 @@ class OrchestrationConfig(_Section):
     lease_timeout: float = Field(default=600.0, gt=0)
     global_concurrency: bool = Field(
         default=False,
-        description="also hold a slot of the Prefect global concurrency limit named after the device pool "
-        "(create it first: prefect gcl create devices-<spec> --limit N) for runs that span processes",
+        description="also hold a slot of the Prefect global concurrency limits named after the device pool "
+        "and each model endpoint (`openmobile deploy` creates them; docs/operations.md) for runs that span "
+        "processes",
+    )
+    work_pool: str = Field(default="openmobile", description="Prefect work pool of the deployments")
+    shard_deployment: str | None = Field(
+        default=None,
+        description="`flow/deployment` that runs one device shard (explore, rollout) on a work-pool worker "
+        "(e.g. `shard/openmobile-shard`); its outputs come back through storage.shared_url. None: shards "
+        "run as task runs in the flow's own process",
+    )
+
+
+class StorageConfig(_Section):
+    """Where shards that run on other hosts leave their outputs for the flow that owns the store."""
+
+    shared_url: str | None = Field(
+        default=None,
+        description="fsspec URL (a local path, file://, s3://…, gs://… where installed) for shard outputs "
+        "(rows as Parquet, blobs by content hash); default <data_dir>/shared",
     )
 
 
@@ -346,6 +364,7 @@ class Settings(BaseSettings):
     export: ExportConfig = ExportConfig()
     analysis: AnalysisConfig = AnalysisConfig()
     orchestration: OrchestrationConfig = OrchestrationConfig()
+    storage: StorageConfig = StorageConfig()
 
     @classmethod
     def settings_customise_sources(
@@ -363,6 +382,11 @@ class Settings(BaseSettings):
     @property
     def db_path(self) -> Path:
         return self.data_dir / "openmobile.duckdb"
+
+    @property
+    def shared_url(self) -> str:
+        """``storage.shared_url``, or the local folder ``<data_dir>/shared`` when none is set."""
+        return self.storage.shared_url or str((self.data_dir / "shared").resolve())
 
     def with_overrides(self, flat: dict[str, Any]) -> Settings:
         """A validated copy with dotted keys replaced (``{"explore.steps": 5}``); ``None`` values are ignored."""

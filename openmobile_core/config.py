@@ -97,6 +97,11 @@ class SimConfig(_Section):
     anr_rate: float = Field(default=0.0, ge=0, le=1)
     bad_hierarchy_rate: float = Field(default=0.0, ge=0, le=1)
     blank_screenshot_rate: float = Field(default=0.0, ge=0, le=1)
+    broken_apps: tuple[str, ...] = Field(
+        default=(),
+        description="packages that never start (launch fails with a permanent device error): fault "
+        "injection for the tests of failed shards",
+    )
 
 
 class DevicesConfig(_Section):
@@ -325,6 +330,10 @@ class OrchestrationConfig(_Section):
         "processes",
     )
     work_pool: str = Field(default="openmobile", description="Prefect work pool of the deployments")
+    host: str | None = Field(
+        default=None,
+        description="this host's name in concurrency limits and shard records (default: the hostname)",
+    )
     shard_deployment: str | None = Field(
         default=None,
         description="`flow/deployment` that runs one device shard (explore, rollout) on a work-pool worker "

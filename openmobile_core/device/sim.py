@@ -9,7 +9,7 @@ import time
 from openmobile_core.config import SimConfig
 from openmobile_core.device.base import ForegroundApp, GroundTruth, Key
 from openmobile_core.device.stability import wait_until_stable
-from openmobile_core.errors import DeviceDisconnectedError
+from openmobile_core.errors import DeviceDisconnectedError, DeviceError
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.phone import LAUNCHER, SYSTEM, Phone
 from openmobile_core.sim.render import blank_png
@@ -105,6 +105,8 @@ class SimDevice:
 
     def launch_app(self, package: str) -> None:
         self._op("launch_app")
+        if package in self.config.broken_apps:
+            raise DeviceError(f"{self.serial}: {package} does not start (injected: devices.sim.broken_apps)")
         self.phone.launch(package)
 
     def stop_app(self, package: str) -> None:

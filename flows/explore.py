@@ -14,7 +14,7 @@ from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
+from flows.naming import app_tag, flow_run_namer, run_tag, shard_tags, stage_tag
 from flows.sharding import ShardPlan, collect, open_shards, plan_shards, publish_table
 from openmobile_core.config import ExploreConfig, Settings
 from openmobile_core.device.pool import app_labels
@@ -22,6 +22,7 @@ from openmobile_core.errors import ConfigError
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.runs import RunRepo, validate_run_name
 from tasks.explore import explore_app_task
+from tasks.remote import remote_shard_task
 from tasks.retry import with_retries
 from tasks.runtime import pool_for, store_for
 
@@ -135,19 +136,29 @@ def explore_flow(
     runs = RunRepo(store)
     runs.ensure_run(run, settings.model_dump(mode="json"), settings.seed)
     open_shards(runs, plan.shards)
-    pool = pool_for(settings.devices, settings.seed)
     explore = settings.explore
+    remote = settings.orchestration.shard_deployment
+    where = (
+        f"the {remote} deployment's hosts" if remote
+        else f"{pool_for(settings.devices, settings.seed).size} device(s) ({settings.devices.spec})"
+    )  # fmt: skip
     get_run_logger().info(
         f"explore run {run} (seed {settings.seed}): {len(plan.labels)} apps × {explore.sessions_per_app} "
-        f"sessions × {explore.steps} steps on {pool.size} device(s) ({settings.devices.spec}), "
-        f"policy {explore.policy}"
+        f"sessions × {explore.steps} steps on {where}, policy {explore.policy}"
     )
-    task = with_retries(explore_app_task, settings.orchestration)
     futures = {}
     for work in plan.shards.todo:
         one = shard_settings(settings, work.params)
         with shard_tags(run, STAGE, work.app):
-            futures[work.app] = task.submit(run, work.app, work.shard_id, one.explore.sessions_per_app, one)
+            if remote:  # on a device host's worker; its outputs come back through shared storage
+                tags = [run_tag(run), stage_tag(STAGE), app_tag(work.app)]
+                futures[work.app] = with_retries(remote_shard_task, settings.orchestration).submit(
+                    run, STAGE, work.app, work.app, work.shard_id, work.params, one, tags
+                )
+            else:
+                futures[work.app] = with_retries(explore_app_task, settings.orchestration).submit(
+                    run, work.app, work.shard_id, one.explore.sessions_per_app, one
+                )
 
     summary = collect(STAGE, run, futures, list(plan.shards.skipped))
     stats = {r["app"]: r for r in ExplorationRepo(store).app_summary(run)}

@@ -19,7 +19,7 @@ from prefect.artifacts import create_table_artifact
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
+from flows.naming import app_tag, flow_run_namer, run_tag, shard_tags, stage_tag
 from flows.sharding import (
     ShardPlan,
     artifact_key,
@@ -40,6 +40,7 @@ from openmobile_core.store.records.rollout import STRATEGIES, TrajectoryRecord
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.runs import RunRepo, shard_id
 from openmobile_core.store.tasks import TaskRepo
+from tasks.remote import remote_shard_task
 from tasks.retry import with_retries
 from tasks.rollout import rollout_shard_task
 from tasks.runtime import store_for
@@ -228,13 +229,20 @@ def rollout_flow(
         f"{settings.devices.spec}; expert {settings.models.expert.model}, learner {settings.models.learner.model}"
     )
     task = with_retries(rollout_shard_task, settings.orchestration)
+    remote = settings.orchestration.shard_deployment
     futures = {}
     for w in plan.shards.todo:
         app = split_shard_name(w.app)[0]
         with shard_tags(run, plan.stage, app):
-            futures[w.app] = task.submit(
-                run, w.app, app, w.shard_id, list(w.params["task_ids"]), settings, redo
-            )
+            if remote:  # on a device host's worker; its outputs come back through shared storage
+                tags = [run_tag(run), stage_tag(plan.stage), app_tag(app)]
+                futures[w.app] = with_retries(remote_shard_task, settings.orchestration).submit(
+                    run, plan.stage, w.app, app, w.shard_id, w.params, settings, tags, redo
+                )
+            else:
+                futures[w.app] = task.submit(
+                    run, w.app, app, w.shard_id, list(w.params["task_ids"]), settings, redo
+                )
     summary = collect(plan.stage, run, futures, list(plan.shards.skipped))
     repo = TrajectoryRepo(store)
     played = {t.task_id: t for t in repo.trajectories(run, strategy=cfg.strategy, round=cfg.round)}

@@ -114,6 +114,18 @@ def _litellm_embed(settings: Settings):
     )
 
 
+def release_store(data_dir: Path | str) -> None:
+    """Close and forget the store of ``data_dir`` and its model clients (a shard's scratch store,
+    removed once its files are in shared storage)."""
+    key = Path(data_dir).resolve()
+    with _lock:
+        store = _stores.pop(key, None)
+        for client_key in [k for k in _clients if k[0] == key]:
+            del _clients[client_key]
+    if store is not None:
+        store.close()
+
+
 def close_all() -> None:
     """Close pools and stores (end of a CLI process, or between tests)."""
     with _lock:

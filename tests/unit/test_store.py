@@ -31,14 +31,14 @@ def _obs_rows(n: int, session: str = "s1") -> list[dict]:
 
 
 def test_schema_is_migrated_once(data_dir):
-    assert [m[0] for m in MIGRATIONS] == [1, 2, 3, 4, 5, 6, 7] and LATEST_VERSION == 7
+    assert [m[0] for m in MIGRATIONS] == [1, 2, 3, 4, 5, 6, 7, 8] and LATEST_VERSION == 8
     with Store(data_dir) as store:
-        assert store.schema_version() == 7
-        assert store.count("schema_version") == 7
+        assert store.schema_version() == 8
+        assert store.count("schema_version") == 8
     with Store(data_dir) as store:  # reopening applies nothing twice
-        assert store.schema_version() == 7
+        assert store.schema_version() == 8
         versions = store.cursor().execute("SELECT version FROM schema_version ORDER BY version").fetchall()
-        assert [v[0] for v in versions] == [1, 2, 3, 4, 5, 6, 7]
+        assert [v[0] for v in versions] == [1, 2, 3, 4, 5, 6, 7, 8]
 
 
 def _v3_database(data_dir) -> None:
@@ -76,7 +76,7 @@ def test_a_v3_file_is_upgraded_with_its_data(tmp_path):
     data_dir = tmp_path / "old"
     _v3_database(data_dir)
     with Store(data_dir) as store:
-        assert store.schema_version() == LATEST_VERSION == 7
+        assert store.schema_version() == LATEST_VERSION == 8
         assert store.count("observations") == 2 and store.count("llm_calls") == 1
         columns = {r[0] for r in store.cursor().execute("DESCRIBE observations").fetchall()}
         assert "phash" not in columns  # v4 dropped it; the rows survived
@@ -90,7 +90,7 @@ def test_a_v3_file_is_upgraded_with_its_data(tmp_path):
         assert [s.id for s in repo.screens_to_annotate("r1", producer=configured)] == ["scr1"]
         assert repo.screens_to_annotate("r1") == []
     with Store(data_dir) as store:  # and reopening the upgraded file applies nothing again
-        assert store.count("schema_version") == 7
+        assert store.count("schema_version") == 8
 
 
 def test_upserting_twice_leaves_counts_unchanged(data_dir):

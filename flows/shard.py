@@ -22,7 +22,6 @@ from prefect.client.orchestration import get_client
 from prefect.runtime import flow_run
 
 from flows.entry import configure_process, flow_settings
-from flows.naming import flow_run_namer
 from openmobile_core.config import Settings
 from openmobile_core.errors import is_transient
 from openmobile_core.store.shard_files import (
@@ -53,7 +52,9 @@ def host_tag(name: str) -> str:
 def on_host(parent: Settings, host: Settings, scratch: Path) -> Settings:
     """The parent's settings with this host's devices, its name, and the scratch store as data dir."""
     orchestration = parent.orchestration.model_copy(update={"host": host_name(host)})
-    return parent.model_copy(update={"data_dir": scratch, "devices": host.devices, "orchestration": orchestration})
+    return parent.model_copy(
+        update={"data_dir": scratch, "devices": host.devices, "orchestration": orchestration}
+    )
 
 
 def _tag_flow_run(tag: str) -> None:
@@ -66,7 +67,17 @@ def _tag_flow_run(tag: str) -> None:
         client.update_flow_run(run_id, tags=sorted({*current.tags, tag}))
 
 
-@flow(name="shard", flow_run_name=flow_run_namer("shard", "stage", "name"), log_prints=True)
+def shard_run_name(run: str, stage: str, name: str) -> str:
+    """``<run>-<stage>-<name>``: what the parent names the flow run of one shard."""
+    return f"{run}-{stage}-{name}"
+
+
+def _flow_run_name() -> str:
+    p = flow_run.parameters or {}
+    return shard_run_name(str(p.get("run", "")), str(p.get("stage", "")), str(p.get("name", "")))
+
+
+@flow(name="shard", flow_run_name=_flow_run_name, log_prints=True)
 def shard_flow(
     run: str,
     stage: str,
@@ -96,7 +107,9 @@ def shard_flow(
     log.info(f"{stage} shard {name} of run {run} on host {me} ({settings.devices.spec}), scratch {scratch}")
     try:
         store = store_for(scratch)
-        given = ingest_shard_files(store, storage, f"{folder}/{INPUT}", allowed=INPUT_TABLES[family], mark=False)
+        given = ingest_shard_files(
+            store, storage, f"{folder}/{INPUT}", allowed=INPUT_TABLES[family], mark=False
+        )
         error: dict[str, Any] | None = None
         failure: BaseException | None = None
         try:
@@ -113,10 +126,17 @@ def shard_flow(
     finally:
         release_store(scratch)
         shutil.rmtree(scratch, ignore_errors=True)
-    log.info(f"{stage} shard {name}: {manifest.rows} rows, {len(manifest.blobs)} blobs to {storage.url_of(folder)}")
+    log.info(
+        f"{stage} shard {name}: {manifest.rows} rows, {len(manifest.blobs)} blobs to {storage.url_of(folder)}"
+    )
     if failure is not None:
         raise failure
-    return {"manifest": storage.url_of(f"{folder}/manifest.json"), "host": me, "rows": manifest.rows, **result}
+    return {
+        "manifest": storage.url_of(f"{folder}/manifest.json"),
+        "host": me,
+        "rows": manifest.rows,
+        **result,
+    }
 
 
 def _run(

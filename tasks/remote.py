@@ -19,7 +19,6 @@ from openmobile_core.store.shard_files import (
     Manifest,
     explore_inputs,
     ingest_shard_files,
-    read_manifest,
     rollout_inputs,
     shard_folder,
     stage_family,
@@ -74,7 +73,9 @@ def remote_shard_task(
             inputs = explore_inputs(run_id, app, shard_id)
         else:
             rollout = settings.rollout
-            inputs = rollout_inputs(run_id, list(params["task_ids"]), rollout.strategy, rollout.round, shard_id)
+            inputs = rollout_inputs(
+                run_id, list(params["task_ids"]), rollout.strategy, rollout.round, shard_id
+            )
         header = Manifest(run_id, stage, shard_id, name, attempt, host="", kind="input", status="done",
                           tables={}, blobs={})  # fmt: skip
         write_shard_files(store, storage, f"{folder}/{INPUT}", inputs, header)
@@ -91,7 +92,7 @@ def remote_shard_task(
                 "shared_url": settings.shared_url,
                 "redo": redo,
             },
-            flow_run_name=f"{run_id}-{stage}-{name}",
+            flow_run_name=f"{run_id}-{stage}-{name}",  # as flows.shard names itself
             tags=list(tags),
             idempotency_key=f"{shard_id}:{attempt}",
             as_subflow=True,

@@ -49,7 +49,16 @@ INPUT_TABLES: dict[str, tuple[str, ...]] = {
 }
 # Ingest order: a table before the tables that reference it (DuckDB declares no foreign keys, but a
 # reader of a half-done ingest never exists either: it is one transaction).
-ORDER = ("tasks", "sessions", "observations", "transitions", "blacklist", "trajectories", "steps", "llm_calls")
+ORDER = (
+    "tasks",
+    "sessions",
+    "observations",
+    "transitions",
+    "blacklist",
+    "trajectories",
+    "steps",
+    "llm_calls",
+)
 # child table → (its reference column, the parent table): shard files hold every child row of each
 # parent row they hold, so an ingest drops the store's other children of those parents (a replayed
 # episode with fewer steps leaves none of the old ones behind, as ``TrajectoryRepo.replace`` does).
@@ -253,15 +262,19 @@ def ingest_shard_files(
         )
     unknown = sorted(set(manifest.tables) - set(allowed))
     if unknown:
-        raise StoreError(f"shard files at {where} hold table(s) {', '.join(unknown)}, which a {manifest.stage} "
-                         f"shard does not write ({', '.join(allowed)})")  # fmt: skip
+        raise StoreError(
+            f"shard files at {where} hold table(s) {', '.join(unknown)}, which {manifest.stage} shards do not "
+            f"write (they write {', '.join(allowed)})"
+        )
     with tempfile.TemporaryDirectory(prefix="openmobile-ingest-") as tmp:
         files = _fetch_tables(storage, folder, manifest, Path(tmp))
         cur = store.cursor()
         for table, path in files.items():
             rows = cur.execute("SELECT count(*) FROM read_parquet(?)", [str(path)]).fetchone()[0]
             if rows != manifest.tables[table].rows:
-                raise StoreError(f"{where}: {table} has {rows} rows, its manifest says {manifest.tables[table].rows}")
+                raise StoreError(
+                    f"{where}: {table} has {rows} rows, its manifest says {manifest.tables[table].rows}"
+                )
         blobs_added = _copy_blobs(store, storage, folder, manifest)
         _check_blob_refs(store, files, where)
         added: dict[str, int] = {}
@@ -320,7 +333,9 @@ def _fetch_tables(storage: SharedStorage, folder: str, manifest: Manifest, tmp: 
     for table, entry in manifest.tables.items():
         data = storage.read_bytes(f"{folder}/{entry.file}")
         if hashlib.sha256(data).hexdigest() != entry.sha256:
-            raise StoreError(f"{storage.url_of(folder)}/{entry.file} does not match its manifest (changed or truncated)")
+            raise StoreError(
+                f"{storage.url_of(folder)}/{entry.file} does not match its manifest (changed or truncated)"
+            )
         path = tmp / f"{table}.parquet"
         path.write_bytes(data)
         files[table] = path
@@ -381,4 +396,3 @@ def ingested(store: Store, run_id: str | None = None, shard_id: str | None = Non
         row["rows_added"] = json.loads(row["rows_added"] or "{}")
         out.append(row)
     return out
-

@@ -24,7 +24,9 @@ class SharedStorage:
 
     def __init__(self, url: str) -> None:
         if not url or not str(url).strip():
-            raise ConfigError("storage.shared_url is empty: give a local path or an fsspec URL (s3://…, gs://…)")
+            raise ConfigError(
+                "storage.shared_url is empty: give a local path or an fsspec URL (s3://…, gs://…)"
+            )
         url = str(url).strip()
         protocol, _ = split_protocol(url)
         protocol = protocol or "file"

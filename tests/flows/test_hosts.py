@@ -1,0 +1,218 @@
+"""Several hosts on a real Prefect server: the `shard` deployment on work pool `openmobile-devices`,
+two process workers in their own working directories, each with its own simulated phone and host
+config; one pipeline run whose explore and rollout shards are split across them and come back through
+shared storage; the same rows as a single-host run of the same params and seed; a re-ingest adds nothing."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from openmobile_core.config import Settings
+from openmobile_core.store import Store
+from openmobile_core.store.runs import RunRepo
+from openmobile_core.store.shard_files import OUTPUT_TABLES, ingest_shard_files, ingested, stage_family
+from openmobile_core.store.shared import SharedStorage
+from tests.fakes.prefect_server import running_server, running_worker, wait_for
+
+pytestmark = [pytest.mark.prefect, pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parents[2]
+POOL = "openmobile-devices"
+DEPLOYMENT = "shard/openmobile-shard"
+HOSTS = ("host-a", "host-b")
+APPS = ["com.android.settings", "org.tasks", "com.google.android.deskclock"]
+COMPARED = ("sessions", "observations", "transitions", "tasks", "trajectories", "steps")
+PARAMS = {
+    "run": "r1",
+    "apps": APPS,
+    "seed": 3,
+    "stages": {"export": False, "analyze": False},
+    "budgets": {"sessions_per_app": 1, "steps": 4, "rollout_limit": 1},
+}
+# A small search per planned step: the default budget spends tens of seconds on a goal it cannot reach.
+FAST_PLANNER = {"planner_budget": 300}
+# The parent flow: the pipeline with its config, run in its own process against the server.
+SCRIPT = """
+import json, sys
+from flows.pipeline import PipelineParams, pipeline_flow
+config, params = json.loads(open(sys.argv[1]).read()), json.loads(open(sys.argv[2]).read())
+pipeline_flow(params=PipelineParams.model_validate(params), config=config)
+"""
+
+
+def _register(server) -> None:
+    """The pool and the `shard` deployment, as `openmobile deploy` would (module entrypoint, no image)."""
+    code = (
+        "from prefect.client.orchestration import get_client\n"
+        "from prefect.client.schemas.actions import WorkPoolCreate\n"
+        "from prefect.deployments.runner import EntrypointType\n"
+        "from flows.shard import shard_flow\n"
+        "with get_client(sync_client=True) as c:\n"
+        f"    c.create_work_pool(WorkPoolCreate(name={POOL!r}, type='process'))\n"
+        f"shard_flow.to_deployment('openmobile-shard', work_pool_name={POOL!r},\n"
+        "    entrypoint_type=EntrypointType.MODULE_PATH, tags=['openmobile']).apply()\n"
+    )
+    env = server.env(PYTHONPATH=str(ROOT))
+    subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=ROOT, check=True, capture_output=True, timeout=120
+    )
+
+
+def _host_config(root: Path, host: str) -> Path:
+    path = root / host / "openmobile.yaml"
+    path.parent.mkdir(parents=True)
+    config = {
+        "data_dir": str(root / host / "data"),
+        "devices": {"spec": "sim:1"},
+        "orchestration": {"host": host},
+    }
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def _pipeline(server, root: Path, name: str, settings: Settings) -> subprocess.Popen:
+    (root / f"{name}.config.json").write_text(json.dumps(settings.model_dump(mode="json")))
+    (root / f"{name}.params.json").write_text(json.dumps(PARAMS))
+    log = (root / f"{name}.log").open("wb")
+    return subprocess.Popen(
+        [sys.executable, "-c", SCRIPT, str(root / f"{name}.config.json"), str(root / f"{name}.params.json")],
+        env=server.env(PYTHONPATH=str(ROOT)),
+        cwd=root,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
+
+
+def _finish(proc: subprocess.Popen, log: Path, timeout: float) -> None:
+    try:
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == 0, log.read_text()[-6000:]
+
+
+def _counts(store: Store) -> dict[str, int]:
+    return {t: store.count(t, "run_id = ?", ["r1"]) for t in COMPARED}
+
+
+def _ids(store: Store, table: str) -> set[str]:
+    return {r[0] for r in store.cursor().execute(f"SELECT id FROM {table} WHERE run_id = 'r1'").fetchall()}
+
+
+@pytest.fixture(scope="module")
+def two_hosts(tmp_path_factory):
+    root = tmp_path_factory.mktemp("hosts")
+    with running_server(root / "server") as server:
+        _register(server)
+        configs = {h: _host_config(root, h) for h in HOSTS}
+        with (
+            running_worker(
+                server, POOL, root / HOSTS[0] / "cwd", HOSTS[0], env=_worker_env(configs[HOSTS[0]])
+            ),
+            running_worker(
+                server, POOL, root / HOSTS[1] / "cwd", HOSTS[1], env=_worker_env(configs[HOSTS[1]])
+            ),
+        ):
+            with server.client() as client:
+                wait_for(
+                    lambda: (
+                        {w["name"] for w in client.post(f"/work_pools/{POOL}/workers/filter", json={}).json()}
+                        >= set(HOSTS)
+                    ),
+                    60,
+                    "both workers to poll the pool",
+                )
+            yield server, root
+
+
+def _worker_env(config: Path) -> dict[str, str]:
+    return {"OPENMOBILE_CONFIG": str(config), "PYTHONPATH": str(ROOT)}
+
+
+def test_one_pipeline_on_two_hosts_matches_a_single_host_run(two_hosts):
+    server, root = two_hosts
+    shared = root / "shared"
+    parent_dir, single_dir = root / "parent", root / "single"
+    parent = Settings.model_validate(
+        {
+            "data_dir": str(parent_dir),
+            "devices": {"spec": "sim:1"},
+            "orchestration": {"shard_deployment": DEPLOYMENT, "retries": 0},
+            "storage": {"shared_url": str(shared)},
+            "rollout": FAST_PLANNER,
+        }
+    )
+    single = Settings.model_validate(
+        {
+            "data_dir": str(single_dir),
+            "devices": {"spec": "sim:1"},
+            "orchestration": {"retries": 0},
+            "rollout": FAST_PLANNER,
+        }
+    )
+    started = time.monotonic()
+    # Both at once: the single-host run needs no worker, and the two-host one mostly waits on them.
+    procs = {
+        "parent": _pipeline(server, root, "parent", parent),
+        "single": _pipeline(server, root, "single", single),
+    }
+    for name, proc in procs.items():
+        _finish(proc, root / f"{name}.log", 240 - (time.monotonic() - started))
+
+    with server.client() as client:
+        runs = client.post("/flow_runs/filter", json={"flows": {"name": {"any_": ["shard"]}}}).json()
+        task_runs = client.post("/task_runs/filter", json={"task_runs": {"name": {"like_": ":"}}}).json()
+    # Every device shard ran as a flow run of the deployment, on one of the hosts, tagged with it.
+    assert len(runs) == 2 * len(APPS) and all(r["state_type"] == "COMPLETED" for r in runs)
+    by_host = {h: [r["name"] for r in runs if f"host:{h}" in r["tags"]] for h in HOSTS}
+    assert all(by_host.values()), by_host
+    assert sum(map(len, by_host.values())) == len(runs)
+    assert {r["name"] for r in runs} == {
+        f"r1-{stage}-{app}" for stage in ("explore", "rollout.error_intervention") for app in APPS
+    }
+    assert all({"run:r1", f"app:{r['name'].rsplit('-', 1)[1]}"} <= set(r["tags"]) for r in runs)
+    # The parent's task runs keep their names: explore:<pkg>, rollout:<pkg>.
+    names = {t["name"] for t in task_runs}
+    assert {f"{s}:{a}" for s in ("explore", "rollout") for a in APPS} <= names
+
+    with Store(parent_dir) as store, Store(single_dir) as alone:
+        shards = RunRepo(store).shards("r1")
+        assert shards and all(s.status == "done" for s in shards), [
+            (s.stage, s.app, s.last_error) for s in shards
+        ]
+        records = ingested(store, "r1")
+        assert len(records) == 2 * len(APPS) and {r["host"] for r in records} == set(HOSTS)
+        assert all(r["status"] == "done" for r in records)
+        assert RunRepo(alone).shards("r1") and all(s.status == "done" for s in RunRepo(alone).shards("r1"))
+        counts = _counts(store)
+        assert counts == _counts(alone) and all(counts.values()), (counts, _counts(alone))
+        for table in ("sessions", "observations", "trajectories", "steps"):
+            assert _ids(store, table) == _ids(alone, table), table
+        # Every referenced screenshot arrived in the parent's blob store.
+        shas = (
+            store.cursor()
+            .execute("SELECT screenshot_sha FROM observations UNION SELECT screenshot_sha FROM steps")
+            .fetchall()
+        )
+        assert shas and all(store.blobs.exists(s) for (s,) in shas)
+
+        # Re-ingesting every manifest adds nothing: marked ones are skipped, and even unmarked the rows are the same.
+        storage = SharedStorage(str(shared))
+        folders = [m.rsplit("/", 1)[0] for m in storage.glob("r1/*/*/manifest.json")]
+        assert len(folders) == 2 * len(APPS)
+        before = store.table_counts()
+        for folder in folders:
+            stage = json.loads(storage.read_bytes(f"{folder}/manifest.json"))["stage"]
+            allowed = OUTPUT_TABLES[stage_family(stage)]
+            assert ingest_shard_files(store, storage, folder, allowed=allowed).already
+            assert ingest_shard_files(store, storage, folder, allowed=allowed, mark=False).rows_added == 0
+        assert store.table_counts() == before
+    print(f"two hosts: {by_host}; wall {time.monotonic() - started:.0f}s", file=sys.stderr)

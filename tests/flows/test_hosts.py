@@ -5,6 +5,7 @@ shared storage; the same rows as a single-host run of the same params and seed; 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import subprocess
 import sys
@@ -27,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[2]
 POOL = "openmobile-devices"
 DEPLOYMENT = "shard/openmobile-shard"
 HOSTS = ("host-a", "host-b")
-APPS = ["com.android.settings", "org.tasks", "com.google.android.deskclock"]
+APPS = ["com.android.settings", "org.tasks"]  # one shard per host and stage: workers take one each
 COMPARED = ("sessions", "observations", "transitions", "tasks", "trajectories", "steps")
 PARAMS = {
     "run": "r1",
@@ -49,20 +50,23 @@ pipeline_flow(params=PipelineParams.model_validate(params), config=config)
 
 def _register(server) -> None:
     """The pool and the `shard` deployment, as `openmobile deploy` would (module entrypoint, no image)."""
-    code = (
-        "from prefect.client.orchestration import get_client\n"
-        "from prefect.client.schemas.actions import WorkPoolCreate\n"
-        "from prefect.deployments.runner import EntrypointType\n"
-        "from flows.shard import shard_flow\n"
-        "with get_client(sync_client=True) as c:\n"
-        f"    c.create_work_pool(WorkPoolCreate(name={POOL!r}, type='process'))\n"
-        f"shard_flow.to_deployment('openmobile-shard', work_pool_name={POOL!r},\n"
-        "    entrypoint_type=EntrypointType.MODULE_PATH, tags=['openmobile']).apply()\n"
-    )
-    env = server.env(PYTHONPATH=str(ROOT))
-    subprocess.run(
-        [sys.executable, "-c", code], env=env, cwd=ROOT, check=True, capture_output=True, timeout=120
-    )
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.actions import WorkPoolCreate
+    from prefect.deployments.runner import EntrypointType
+    from prefect.settings import PREFECT_API_URL, temporary_settings
+
+    from flows.shard import shard_flow
+
+    with temporary_settings({PREFECT_API_URL: server.api_url}):
+        with get_client(sync_client=True) as client:
+            client.create_work_pool(WorkPoolCreate(name=POOL, type="process"))
+        deployment = shard_flow.to_deployment(
+            "openmobile-shard",
+            work_pool_name=POOL,
+            entrypoint_type=EntrypointType.MODULE_PATH,
+            tags=["openmobile"],
+        )
+        deployment.apply()
 
 
 def _host_config(root: Path, host: str) -> Path:
@@ -107,65 +111,62 @@ def _ids(store: Store, table: str) -> set[str]:
     return {r[0] for r in store.cursor().execute(f"SELECT id FROM {table} WHERE run_id = 'r1'").fetchall()}
 
 
-@pytest.fixture(scope="module")
-def two_hosts(tmp_path_factory):
-    root = tmp_path_factory.mktemp("hosts")
-    with running_server(root / "server") as server:
-        _register(server)
-        configs = {h: _host_config(root, h) for h in HOSTS}
-        with (
-            running_worker(
-                server, POOL, root / HOSTS[0] / "cwd", HOSTS[0], env=_worker_env(configs[HOSTS[0]])
-            ),
-            running_worker(
-                server, POOL, root / HOSTS[1] / "cwd", HOSTS[1], env=_worker_env(configs[HOSTS[1]])
-            ),
-        ):
-            with server.client() as client:
-                wait_for(
-                    lambda: (
-                        {w["name"] for w in client.post(f"/work_pools/{POOL}/workers/filter", json={}).json()}
-                        >= set(HOSTS)
-                    ),
-                    60,
-                    "both workers to poll the pool",
-                )
-            yield server, root
+def _settings(data_dir: Path, **extra) -> Settings:
+    base = {"data_dir": str(data_dir), "devices": {"spec": "sim:1"}, "rollout": FAST_PLANNER}
+    return Settings.model_validate({**base, "orchestration": {"retries": 0}, **extra})
 
 
 def _worker_env(config: Path) -> dict[str, str]:
     return {"OPENMOBILE_CONFIG": str(config), "PYTHONPATH": str(ROOT)}
 
 
+@pytest.fixture(scope="module")
+def two_hosts(tmp_path_factory):
+    """The server, the single-host run already under way (it needs no worker), the deployment and two
+    workers polling the pool; yields what the test needs and the single-host run's process."""
+    root = tmp_path_factory.mktemp("hosts")
+    with running_server(root / "server") as server:
+        single = _pipeline(server, root, "single", _settings(root / "single"))
+        try:
+            _register(server)
+            configs = {h: _host_config(root, h) for h in HOSTS}
+            with contextlib.ExitStack() as workers:
+                for h in HOSTS:
+                    workers.enter_context(
+                        running_worker(server, POOL, root / h / "cwd", h, env=_worker_env(configs[h]))
+                    )
+                with server.client() as client:
+                    wait_for(
+                        lambda: (
+                            {
+                                w["name"]
+                                for w in client.post(f"/work_pools/{POOL}/workers/filter", json={}).json()
+                            }
+                            >= set(HOSTS)
+                        ),
+                        60,
+                        "both workers to poll the pool",
+                    )
+                yield server, root, single
+        finally:
+            if single.poll() is None:
+                single.kill()
+                single.wait()
+
+
 def test_one_pipeline_on_two_hosts_matches_a_single_host_run(two_hosts):
-    server, root = two_hosts
+    server, root, single = two_hosts
     shared = root / "shared"
     parent_dir, single_dir = root / "parent", root / "single"
-    parent = Settings.model_validate(
-        {
-            "data_dir": str(parent_dir),
-            "devices": {"spec": "sim:1"},
-            "orchestration": {"shard_deployment": DEPLOYMENT, "retries": 0},
-            "storage": {"shared_url": str(shared)},
-            "rollout": FAST_PLANNER,
-        }
-    )
-    single = Settings.model_validate(
-        {
-            "data_dir": str(single_dir),
-            "devices": {"spec": "sim:1"},
-            "orchestration": {"retries": 0},
-            "rollout": FAST_PLANNER,
-        }
+    parent = _settings(
+        parent_dir,
+        orchestration={"shard_deployment": DEPLOYMENT, "retries": 0},
+        storage={"shared_url": str(shared)},
     )
     started = time.monotonic()
-    # Both at once: the single-host run needs no worker, and the two-host one mostly waits on them.
-    procs = {
-        "parent": _pipeline(server, root, "parent", parent),
-        "single": _pipeline(server, root, "single", single),
-    }
+    procs = {"parent": _pipeline(server, root, "parent", parent), "single": single}
     for name, proc in procs.items():
-        _finish(proc, root / f"{name}.log", 240 - (time.monotonic() - started))
+        _finish(proc, root / f"{name}.log", max(10.0, 240 - (time.monotonic() - started)))
 
     with server.client() as client:
         runs = client.post("/flow_runs/filter", json={"flows": {"name": {"any_": ["shard"]}}}).json()

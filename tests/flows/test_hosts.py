@@ -217,3 +217,54 @@ def test_one_pipeline_on_two_hosts_matches_a_single_host_run(two_hosts):
             assert ingest_shard_files(store, storage, folder, allowed=allowed, mark=False).rows_added == 0
         assert store.table_counts() == before
     print(f"two hosts: {by_host}; wall {time.monotonic() - started:.0f}s", file=sys.stderr)
+
+
+def test_a_failed_shard_leaves_its_error_and_its_host_in_the_manifest(two_hosts, tmp_path, monkeypatch):
+    """The shard flow on a host whose phone cannot start the app: the flow run fails with the device's
+    error, and its manifest (written all the same) says failed, why, whether to retry, and where."""
+    from prefect.settings import PREFECT_API_URL, temporary_settings
+
+    from flows.shard import shard_flow
+    from openmobile_core.errors import DeviceError
+    from openmobile_core.store.runs import shard_id
+    from openmobile_core.store.shard_files import (
+        Manifest,
+        explore_inputs,
+        read_manifest,
+        shard_folder,
+        write_shard_files,
+    )
+    from tasks.remote import _failure
+    from tasks.runtime import close_all
+
+    server, _, _ = two_hosts
+    app, sid = APPS[0], shard_id("r2", "explore", APPS[0])
+    config = tmp_path / "host-c.yaml"
+    host = {"data_dir": str(tmp_path / "host-c"), "devices": {"spec": "sim:1", "sim": {"broken_apps": [app]}},
+            "orchestration": {"host": "host-c"}}  # fmt: skip
+    config.write_text(yaml.safe_dump(host))
+    monkeypatch.setenv("OPENMOBILE_CONFIG", str(config))
+    storage, folder = SharedStorage(str(tmp_path / "shared")), shard_folder("r2", sid, 1)
+    parent = _settings(tmp_path / "parent").with_overrides(
+        {"explore.sessions_per_app": 1, "explore.steps": 2}
+    )
+    with Store(parent.data_dir) as store:
+        header = Manifest(
+            "r2", "explore", sid, app, 1, host="", kind="input", status="done", tables={}, blobs={}
+        )
+        write_shard_files(store, storage, f"{folder}/input", explore_inputs("r2", app, sid), header)
+    try:
+        with (
+            temporary_settings({PREFECT_API_URL: server.api_url}),
+            pytest.raises(DeviceError, match="does not start"),
+        ):
+            shard_flow(run="r2", stage="explore", name=app, shard_id=sid, folder=folder, params={"sessions": 1},
+                       config=parent.model_dump(mode="json"), shared_url=storage.url)  # fmt: skip
+    finally:
+        close_all()
+    manifest, _ = read_manifest(storage, folder)
+    assert (manifest.status, manifest.host, manifest.rows["sessions"]) == ("failed", "host-c", 0)
+    assert manifest.error["type"] == "DeviceError" and manifest.error["transient"] is False
+    error = _failure("r2-explore-x", None, manifest, storage.url_of(folder))
+    assert "on host-c" in str(error) and "does not start" in str(error) and not error.transient
+    assert not list((tmp_path / "host-c" / "scratch").iterdir())  # the scratch store is gone

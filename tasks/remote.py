@@ -15,6 +15,7 @@ from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.store.runs import RunRepo
 from openmobile_core.store.shard_files import (
     INPUT,
+    MANIFEST,
     OUTPUT_TABLES,
     Manifest,
     explore_inputs,
@@ -94,13 +95,12 @@ def remote_shard_task(
             },
             flow_run_name=f"{run_id}-{stage}-{name}",  # as flows.shard names itself
             tags=list(tags),
-            idempotency_key=f"{shard_id}:{attempt}",
             as_subflow=True,
             poll_interval=POLL_SECONDS,
         )
         state = flow_run.state
         manifest = None
-        if storage.exists(f"{folder}/manifest.json"):
+        if storage.exists(f"{folder}/{MANIFEST}"):
             manifest = ingest_shard_files(store, storage, folder, allowed=OUTPUT_TABLES[family]).manifest
         completed = state is not None and state.is_completed()
         if not completed or manifest is None or manifest.status != "done":

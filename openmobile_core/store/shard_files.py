@@ -279,6 +279,14 @@ def ingest_shard_files(
         _check_blob_refs(store, files, where)
         added: dict[str, int] = {}
         with store.transaction() as tx:
+            # Checked again under the write lock: two threads ingesting one folder add it once.
+            if (
+                mark
+                and tx.execute(
+                    "SELECT count(*) FROM shard_outputs WHERE manifest_sha = ?", [digest]
+                ).fetchone()[0]
+            ):
+                return IngestResult(manifest, digest, already=True)
             for table in sorted(files, key=_rank):
                 source = _parquet(files[table])
                 before = tx.execute(f"SELECT count(*) FROM {table}").fetchone()[0]

@@ -39,11 +39,15 @@ PARAMS = {
 }
 # A small search per planned step: the default budget spends tens of seconds on a goal it cannot reach.
 FAST_PLANNER = {"planner_budget": 300}
-# The parent flow: the pipeline with its config, run in its own process against the server.
+# A pipeline run in its own process against the server: it imports everything first, then starts
+# when its go-file appears (the two-host run starts once both workers poll; the imports take seconds).
 SCRIPT = """
-import json, sys
+import json, pathlib, sys, time
 from flows.pipeline import PipelineParams, pipeline_flow
-config, params = json.loads(open(sys.argv[1]).read()), json.loads(open(sys.argv[2]).read())
+config, params, go = json.loads(open(sys.argv[1]).read()), json.loads(open(sys.argv[2]).read()), pathlib.Path(sys.argv[3])
+deadline = time.monotonic() + 300
+while not go.exists() and time.monotonic() < deadline:
+    time.sleep(0.2)
 pipeline_flow(params=PipelineParams.model_validate(params), config=config)
 """
 
@@ -58,8 +62,9 @@ def _register(server) -> None:
     from flows.shard import shard_flow
 
     with temporary_settings({PREFECT_API_URL: server.api_url}):
+        # overwrite: a worker that started first created it (`prefect worker start --type process` does).
         with get_client(sync_client=True) as client:
-            client.create_work_pool(WorkPoolCreate(name=POOL, type="process"))
+            client.create_work_pool(WorkPoolCreate(name=POOL, type="process"), overwrite=True)
         deployment = shard_flow.to_deployment(
             "openmobile-shard",
             work_pool_name=POOL,
@@ -82,11 +87,13 @@ def _host_config(root: Path, host: str) -> Path:
 
 
 def _pipeline(server, root: Path, name: str, settings: Settings) -> subprocess.Popen:
+    """Start the pipeline of ``settings`` in a subprocess; it runs once ``<root>/<name>.go`` exists."""
     (root / f"{name}.config.json").write_text(json.dumps(settings.model_dump(mode="json")))
     (root / f"{name}.params.json").write_text(json.dumps(PARAMS))
     log = (root / f"{name}.log").open("wb")
+    files = [str(root / f"{name}.{part}") for part in ("config.json", "params.json", "go")]
     return subprocess.Popen(
-        [sys.executable, "-c", SCRIPT, str(root / f"{name}.config.json"), str(root / f"{name}.params.json")],
+        [sys.executable, "-c", SCRIPT, *files],
         env=server.env(PYTHONPATH=str(ROOT)),
         cwd=root,
         stdout=log,
@@ -122,49 +129,46 @@ def _worker_env(config: Path) -> dict[str, str]:
 
 @pytest.fixture(scope="module")
 def two_hosts(tmp_path_factory):
-    """The server, the single-host run already under way (it needs no worker), the deployment and two
-    workers polling the pool; yields what the test needs and the single-host run's process."""
+    """The server; the single-host run under way (it needs no worker) and the two-host run importing;
+    the deployment and two workers polling the pool. Yields the server, the root and the processes."""
     root = tmp_path_factory.mktemp("hosts")
-    with running_server(root / "server") as server:
-        single = _pipeline(server, root, "single", _settings(root / "single"))
-        try:
-            _register(server)
-            configs = {h: _host_config(root, h) for h in HOSTS}
-            with contextlib.ExitStack() as workers:
-                for h in HOSTS:
-                    workers.enter_context(
-                        running_worker(server, POOL, root / h / "cwd", h, env=_worker_env(configs[h]))
-                    )
-                with server.client() as client:
-                    wait_for(
-                        lambda: (
-                            {
-                                w["name"]
-                                for w in client.post(f"/work_pools/{POOL}/workers/filter", json={}).json()
-                            }
-                            >= set(HOSTS)
-                        ),
-                        60,
-                        "both workers to poll the pool",
-                    )
-                yield server, root, single
-        finally:
-            if single.poll() is None:
-                single.kill()
-                single.wait()
+    with running_server(root / "server") as server, contextlib.ExitStack() as stack:
+        procs = {
+            "single": _pipeline(server, root, "single", _settings(root / "single")),
+            "parent": _pipeline(server, root, "parent", _settings(
+                root / "parent",
+                orchestration={"shard_deployment": DEPLOYMENT, "retries": 0},
+                storage={"shared_url": str(root / "shared")},
+            )),
+        }  # fmt: skip
+        (root / "single.go").touch()
+        stack.callback(_kill, procs)
+        for h in HOSTS:
+            env = _worker_env(_host_config(root, h))
+            stack.enter_context(running_worker(server, POOL, root / h / "cwd", h, env=env))
+        _register(server)
+        with server.client() as client:
+
+            def polling() -> bool:
+                found = client.post(f"/work_pools/{POOL}/workers/filter", json={}).json()
+                return {w["name"] for w in found} >= set(HOSTS)
+
+            wait_for(polling, 90, "both workers to poll the pool")
+        yield server, root, procs
+
+
+def _kill(procs: dict[str, subprocess.Popen]) -> None:
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
 
 
 def test_one_pipeline_on_two_hosts_matches_a_single_host_run(two_hosts):
-    server, root, single = two_hosts
-    shared = root / "shared"
-    parent_dir, single_dir = root / "parent", root / "single"
-    parent = _settings(
-        parent_dir,
-        orchestration={"shard_deployment": DEPLOYMENT, "retries": 0},
-        storage={"shared_url": str(shared)},
-    )
+    server, root, procs = two_hosts
+    shared, parent_dir, single_dir = root / "shared", root / "parent", root / "single"
     started = time.monotonic()
-    procs = {"parent": _pipeline(server, root, "parent", parent), "single": single}
+    (root / "parent.go").touch()
     for name, proc in procs.items():
         _finish(proc, root / f"{name}.log", max(10.0, 240 - (time.monotonic() - started)))
 
@@ -237,7 +241,7 @@ def test_a_failed_shard_leaves_its_error_and_its_host_in_the_manifest(two_hosts,
     from tasks.remote import _failure
     from tasks.runtime import close_all
 
-    server, _, _ = two_hosts
+    server = two_hosts[0]
     app, sid = APPS[0], shard_id("r2", "explore", APPS[0])
     config = tmp_path / "host-c.yaml"
     host = {"data_dir": str(tmp_path / "host-c"), "devices": {"spec": "sim:1", "sim": {"broken_apps": [app]}},

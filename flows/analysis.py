@@ -11,7 +11,7 @@ from prefect import flow, get_run_logger
 from prefect.artifacts import create_link_artifact, create_markdown_artifact
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer
+from flows.naming import flow_run_namer, tag_flow_run
 from flows.sharding import artifact_key
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -40,6 +40,7 @@ def analysis_flow(
     settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
+    tag_flow_run(run, "analyze")
     wanted = list(analyses or ANALYSES)
     unknown = sorted(set(wanted) - set(ANALYSES))
     if unknown:
@@ -103,6 +104,7 @@ def report_flow(
     settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
+    tag_flow_run(run, "report")
     target = Path(out) if out else settings.data_dir / "report" / run
     result = with_retries(report_task, settings.orchestration)(
         run, settings, str(target), str(analysis_dir(settings, run, analysis))

@@ -14,7 +14,7 @@ from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
+from flows.naming import flow_run_namer, shard_tags, tag_flow_run
 from flows.sharding import ShardPlan, collect, open_shards, plan_shards, publish_table
 from openmobile_core.config import ExploreConfig, Settings
 from openmobile_core.device.pool import app_labels
@@ -130,6 +130,7 @@ def explore_flow(
     )
     configure_process(settings)
     plan = plan_explore(settings, run, apps, seed, shard_params)
+    tag_flow_run(run, STAGE)
     settings = plan.settings
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
@@ -166,7 +167,7 @@ def explore_flow(
                 "failures": summary.failed.get(app, "")[:200],
             }
         )
-    publish_table(STAGE, run, rows)
+    publish_table(STAGE, run, rows, store)
     noop = ExplorationRepo(store).noop_share(run)
     if noop is not None:
         get_run_logger().info(f"explore run {run}: {noop:.1%} of steps changed nothing (no-op steps)")

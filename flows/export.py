@@ -12,7 +12,7 @@ from typing import Any
 from prefect import flow, get_run_logger
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer
+from flows.naming import flow_run_namer, tag_flow_run
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.export.options import FORMATS, ExportOptions
@@ -86,6 +86,7 @@ def export_flow(
     settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, None, must_exist=True)
+    tag_flow_run(run, "export")
     options = export_options(
         settings,
         out if out is not None else default_out(settings),

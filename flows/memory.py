@@ -14,7 +14,7 @@ from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
+from flows.naming import flow_run_namer, shard_tags, tag_flow_run
 from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -72,6 +72,7 @@ def memory_flow(
     settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
+    tag_flow_run(run, STAGE)
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     # Global dedup (memory.per_app: false) compares screens across apps, so it is one shard.
@@ -110,7 +111,7 @@ def memory_flow(
                 "failures": summary.failed.get(app, "")[:200],
             }
         )
-    publish_table(STAGE, run, rows)
+    publish_table(STAGE, run, rows, store)
     return summary.as_dict()
 
 

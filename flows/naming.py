@@ -62,3 +62,18 @@ def shard_tags(run: str, stage: str, app: str) -> Iterator[None]:
     """Tags for one shard's task run: the run, the stage (``rollout.<strategy>``) and the app."""
     with tags(run_tag(run), stage_tag(stage), app_tag(app)):
         yield
+
+
+def tag_flow_run(run: str, stage: str) -> None:
+    """Add the run and stage tags to the current flow run (however it was started: the CLI, a
+    deployment, the pipeline), keeping the tags it has (a deployment's)."""
+    from prefect.client.orchestration import get_client  # the client module is heavy; only flows call this
+
+    run_id = flow_run.id
+    if run_id is None:
+        return
+    with get_client(sync_client=True) as client:
+        current = client.read_flow_run(run_id).tags or []
+        wanted = [run_tag(run), stage_tag(stage)]
+        if not set(wanted) <= set(current):
+            client.update_flow_run(run_id, tags=sorted({*current, *wanted}))

@@ -21,7 +21,7 @@ from flows.entry import flow_settings
 from flows.explore import explore_flow
 from flows.export import default_out, export_flow
 from flows.memory import memory_flow
-from flows.naming import flow_run_namer, stage_tags
+from flows.naming import flow_run_namer, stage_tags, tag_flow_run
 from flows.rollout import accepted_tasks, rollout_flow
 from flows.sharding import artifact_key, split_shard_name
 from flows.synthesize import synthesize_flow
@@ -118,6 +118,7 @@ def pipeline_flow(
     every stage has run for the apps that succeeded."""
     log = get_run_logger()
     run, on, budgets = params.run, params.stages, params.budgets
+    tag_flow_run(run, "pipeline")
     settings = flow_settings(config)
     if params.devices:
         settings = settings.with_overrides({"devices.spec": params.devices})

@@ -19,7 +19,7 @@ from prefect.artifacts import create_table_artifact
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
+from flows.naming import flow_run_namer, shard_tags, tag_flow_run
 from flows.sharding import (
     ShardPlan,
     artifact_key,
@@ -219,6 +219,7 @@ def rollout_flow(
         redo=redo,
     )
     settings = plan.settings
+    tag_flow_run(run, plan.stage)
     store = store_for(settings.data_dir)
     open_shards(RunRepo(store), plan.shards)
     cfg = settings.rollout

@@ -11,6 +11,8 @@ from typing import Any
 from prefect.artifacts import create_progress_artifact, create_table_artifact, update_progress_artifact
 from prefect.futures import PrefectFuture, as_completed
 
+from openmobile_core.store import Store
+from openmobile_core.store.llm_calls import LlmCallRepo
 from openmobile_core.store.runs import RunRepo, shard_id
 
 # (app, params recorded on the shard, params asked for now) → the params to run it with; raises a
@@ -126,7 +128,16 @@ def collect(stage: str, run: str, futures: dict[str, PrefectFuture], skipped: li
     return summary
 
 
-def publish_table(stage: str, run: str, rows: list[dict[str, Any]]) -> None:
+def publish_table(stage: str, run: str, rows: list[dict[str, Any]], store: Store | None = None) -> None:
+    """The stage's table artifact, one row per shard (``shard`` or ``app`` names it); with ``store``,
+    each row also gets the shard's model calls and their cost."""
+    if rows and store is not None:
+        costs = LlmCallRepo(store).shard_costs(run)
+        for row in rows:
+            name = str(row.get("shard") or row.get("app"))
+            calls, cost = costs.get(shard_id(run, stage, *split_shard_name(name)), (0, 0.0))
+            row["model calls"] = calls
+            row["cost"] = "unknown" if cost is None else f"{cost:.4f}"
     if rows:
         create_table_artifact(
             table=rows,

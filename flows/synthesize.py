@@ -14,7 +14,7 @@ from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
+from flows.naming import flow_run_namer, shard_tags, tag_flow_run
 from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import ROLES, Settings
 from openmobile_core.errors import ConfigError
@@ -101,6 +101,7 @@ def synthesize_flow(
     settings = synthesis_settings(flow_settings(config), strategy, max_screens)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
+    tag_flow_run(run, STAGE)
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     targets = synthesize_targets(settings, run, apps)
@@ -124,7 +125,8 @@ def synthesize_flow(
                 run, w.app, w.shard_id, settings, cfg.strategy, int(w.params["budget"])
             )
     summary = collect(STAGE, run, futures, list(plan.skipped))
-    publish_table(STAGE, run, [_row(app, summary.done.get(app), summary.failed.get(app)) for app in targets])
+    rows = [_row(app, summary.done.get(app), summary.failed.get(app)) for app in targets]
+    publish_table(STAGE, run, rows, store)
     return {**summary.as_dict(), "strategy": cfg.strategy}
 
 

@@ -169,3 +169,16 @@ class LlmCallRepo:
             )
             for r in self.store.cursor().execute(sql, params).fetchall()
         ]
+
+    def shard_costs(self, run_id: str) -> dict[str, tuple[int, float | None]]:
+        """shard id → (model calls, cost) of one run; cost None when some call's price is unknown
+        (a partial sum would read as the whole cost)."""
+        sql = (
+            "SELECT shard_id, count(*), sum(cost) FILTER (WHERE cost_known), "
+            "count(*) FILTER (WHERE NOT coalesce(cost_known, false)) FROM llm_calls "
+            "WHERE run_id = ? AND shard_id IS NOT NULL GROUP BY shard_id"
+        )
+        return {
+            r[0]: (int(r[1]), None if r[3] else float(r[2] or 0.0))
+            for r in self.store.cursor().execute(sql, [run_id]).fetchall()
+        }

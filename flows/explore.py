@@ -15,7 +15,7 @@ from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
 from flows.naming import flow_run_namer, shard_tags, tag_flow_run
-from flows.sharding import ShardPlan, collect, open_shards, plan_shards, publish_table
+from flows.sharding import ShardPlan, collect, finish, open_shards, plan_shards, publish_table
 from openmobile_core.config import ExploreConfig, Settings
 from openmobile_core.device.pool import app_labels
 from openmobile_core.errors import ConfigError
@@ -171,4 +171,4 @@ def explore_flow(
     noop = ExplorationRepo(store).noop_share(run)
     if noop is not None:
         get_run_logger().info(f"explore run {run}: {noop:.1%} of steps changed nothing (no-op steps)")
-    return summary.as_dict()
+    return finish(summary.as_dict())

@@ -15,7 +15,7 @@ from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
 from flows.naming import flow_run_namer, shard_tags, tag_flow_run
-from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
+from flows.sharding import collect, finish, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.memory.build import ALL_APPS
@@ -112,7 +112,7 @@ def memory_flow(
             }
         )
     publish_table(STAGE, run, rows, store)
-    return summary.as_dict()
+    return finish(summary.as_dict())
 
 
 def _fmt(value: float | None) -> str:

@@ -23,7 +23,7 @@ from flows.export import default_out, export_flow
 from flows.memory import memory_flow
 from flows.naming import flow_run_namer, stage_tags, tag_flow_run
 from flows.rollout import accepted_tasks, rollout_flow
-from flows.sharding import artifact_key, split_shard_name
+from flows.sharding import artifact_key, split_shard_name, summary_of
 from flows.synthesize import synthesize_flow
 from openmobile_core.errors import OpenMobileError
 
@@ -128,8 +128,8 @@ def pipeline_flow(
     failures: list[dict[str, str]] = []
     apps: list[str] | None = params.apps  # None: every app the stage finds in the run
 
-    def ran(step: str, summary: dict[str, Any]) -> list[str]:
-        summaries[step] = summary
+    def ran(step: str, call: Callable[[], dict[str, Any]]) -> list[str]:
+        summaries[step] = summary = summary_of(call)
         failures.extend(_failures(summary))
         return _succeeded(summary)
 
@@ -137,7 +137,7 @@ def pipeline_flow(
         with stage_tags(run, "explore"):
             apps = ran(
                 "explore",
-                explore_flow(
+                lambda: explore_flow(
                     run=run,
                     apps=apps,
                     sessions_per_app=budgets.sessions_per_app,
@@ -148,14 +148,14 @@ def pipeline_flow(
             )
     if on.memory and _any(apps):
         with stage_tags(run, "memory"):
-            apps = ran("memory", memory_flow(run=run, apps=apps, seed=seed, config=config))
+            apps = ran("memory", lambda: memory_flow(run=run, apps=apps, seed=seed, config=config))
             if "*" in (apps or []):  # one global memory shard (memory.per_app: false) covers every app
                 apps = None
     if on.synthesize and _any(apps):
         with stage_tags(run, "synthesize"):
             apps = ran(
                 "synthesize",
-                synthesize_flow(
+                lambda: synthesize_flow(
                     run=run, apps=apps, seed=seed, config=config, max_screens=budgets.max_screens_per_app
                 ),
             )
@@ -170,7 +170,7 @@ def pipeline_flow(
             with stage_tags(run, "rollout"):
                 ran(
                     "rollout",
-                    rollout_flow(
+                    lambda: rollout_flow(
                         run=run,
                         strategy=params.strategy,
                         apps=playable,

@@ -15,6 +15,7 @@ from flows.memory import memory_flow
 from flows.naming import flow_run_namer
 from flows.pipeline import STAGES
 from flows.rollout import rollout_flow
+from flows.sharding import ShardsFailed, summary_of
 from flows.synthesize import synthesize_flow
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -26,17 +27,19 @@ Rerunner = Callable[[str, list[Shard], int | None, dict[str, Any] | None], dict[
 
 
 def _rerun_explore(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
-    return explore_flow(
-        run=run,
-        apps=[s.app for s in shards],
-        seed=seed,
-        config=config,
-        shard_params={s.app: s.params for s in shards},
+    return summary_of(
+        lambda: explore_flow(
+            run=run,
+            apps=[s.app for s in shards],
+            seed=seed,
+            config=config,
+            shard_params={s.app: s.params for s in shards},
+        )
     )
 
 
 def _rerun_memory(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
-    return memory_flow(run=run, apps=[s.app for s in shards], seed=seed, config=config)
+    return summary_of(lambda: memory_flow(run=run, apps=[s.app for s in shards], seed=seed, config=config))
 
 
 def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: dict[str, Any] | None) -> dict:
@@ -45,13 +48,15 @@ def _rerun_synthesize(run: str, shards: list[Shard], seed: int | None, config: d
     for s in shards:
         by_strategy.setdefault(str(s.params.get("strategy", "memory")), []).append(s)
     summaries = [
-        synthesize_flow(
-            run=run,
-            apps=[s.app for s in group],
-            seed=seed,
-            config=config,
-            strategy=strategy,
-            budgets={s.app: int(s.params["budget"]) for s in group if "budget" in s.params},
+        summary_of(
+            lambda strategy=strategy, group=group: synthesize_flow(
+                run=run,
+                apps=[s.app for s in group],
+                seed=seed,
+                config=config,
+                strategy=strategy,
+                budgets={s.app: int(s.params["budget"]) for s in group if "budget" in s.params},
+            )
         )
         for strategy, group in sorted(by_strategy.items())
     ]
@@ -65,13 +70,15 @@ def _rerun_rollout(run: str, shards: list[Shard], seed: int | None, config: dict
     for s in shards:
         by_config.setdefault(json.dumps(s.params.get("rollout", {}), sort_keys=True), []).append(s)
     summaries = [
-        rollout_flow(
-            run=run,
-            strategy=str(group[0].params["strategy"]),
-            round=int(group[0].params.get("round", 0)),
-            seed=seed,
-            config=config,
-            shard_params={_name(s): s.params for s in group},
+        summary_of(
+            lambda group=group: rollout_flow(
+                run=run,
+                strategy=str(group[0].params["strategy"]),
+                round=int(group[0].params.get("round", 0)),
+                seed=seed,
+                config=config,
+                shard_params={_name(s): s.params for s in group},
+            )
         )
         for _, group in sorted(by_config.items())
     ]
@@ -153,4 +160,6 @@ def rerun_flow(
     for stage, shards in plan.failed.items():
         get_run_logger().info(f"re-submitting {len(shards)} failed {stage} shard(s) of run {plan.run}")
         summaries[stage] = RERUNNERS[stage_family(stage)](plan.run, shards, seed, config)
+    if any(s["failed"] for s in summaries.values()):
+        raise ShardsFailed(summaries)  # the rerun's flow run ends Failed while shards stay failed
     return summaries

@@ -24,6 +24,7 @@ from flows.sharding import (
     ShardPlan,
     artifact_key,
     collect,
+    finish,
     honour_asked,
     open_shards,
     plan_shards,
@@ -255,14 +256,16 @@ def rollout_flow(
             key=artifact_key(FAMILY, run, "strategies"),
             description=f"rollout of run {run}: one row per strategy over the {plan.total} task(s) just rolled out",
         )
-    return {
-        **summary.as_dict(),
-        "stage": plan.stage,
-        "strategy": cfg.strategy,
-        "round": cfg.round,
-        "task_ids": list(plan.task_ids),
-        "table": table,
-    }
+    return finish(
+        {
+            **summary.as_dict(),
+            "stage": plan.stage,
+            "strategy": cfg.strategy,
+            "round": cfg.round,
+            "task_ids": list(plan.task_ids),
+            "table": table,
+        }
+    )
 
 
 def _recorded_tasks(store: Store, run: str, stage: str, name: str) -> list[str]:

@@ -11,6 +11,7 @@ from typing import Any
 from prefect.artifacts import create_progress_artifact, create_table_artifact, update_progress_artifact
 from prefect.futures import PrefectFuture, as_completed
 
+from openmobile_core.errors import OpenMobileError
 from openmobile_core.store import Store
 from openmobile_core.store.llm_calls import LlmCallRepo
 from openmobile_core.store.runs import RunRepo, shard_id
@@ -100,6 +101,46 @@ class StageSummary:
             "failed": self.failed,
             "skipped": self.skipped,
         }
+
+
+class ShardsFailed(OpenMobileError):
+    """Some shards of a stage failed (their errors are in the store and in ``summaries``); the others
+    are done. Raised at the end of a stage flow so its flow run ends Failed in Prefect, never
+    Completed with failures inside; callers that go on (the pipeline, rerun) take ``summaries``."""
+
+    transient = False
+
+    def __init__(self, summaries: dict[str, dict[str, Any]]) -> None:
+        self.summaries = summaries
+        failed = [
+            f"{stage} {name}: {error[:200]}"
+            for stage, s in summaries.items()
+            for name, error in sorted(s["failed"].items())
+        ]
+        super().__init__(f"{len(failed)} shard(s) failed:\n  " + "\n  ".join(failed))
+
+    def __reduce__(self):  # Prefect may persist the exception: rebuild it from its data
+        return (type(self), (self.summaries,))
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The one stage's summary (a stage flow raises with one)."""
+        return next(iter(self.summaries.values()))
+
+
+def finish(summary: dict[str, Any]) -> dict[str, Any]:
+    """A stage flow's return: its summary, or ``ShardsFailed`` when any shard failed."""
+    if summary["failed"]:
+        raise ShardsFailed({str(summary["stage"]): summary})
+    return summary
+
+
+def summary_of(call: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+    """Call a stage flow and return its summary whether or not some of its shards failed."""
+    try:
+        return call()
+    except ShardsFailed as exc:
+        return exc.summary
 
 
 def artifact_key(*parts: str) -> str:

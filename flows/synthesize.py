@@ -15,7 +15,7 @@ from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
 from flows.naming import flow_run_namer, shard_tags, tag_flow_run
-from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
+from flows.sharding import collect, finish, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import ROLES, Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.store.memory import MemoryRepo
@@ -127,7 +127,7 @@ def synthesize_flow(
     summary = collect(STAGE, run, futures, list(plan.skipped))
     rows = [_row(app, summary.done.get(app), summary.failed.get(app)) for app in targets]
     publish_table(STAGE, run, rows, store)
-    return {**summary.as_dict(), "strategy": cfg.strategy}
+    return finish({**summary.as_dict(), "strategy": cfg.strategy})
 
 
 def _row(app: str, result: dict[str, Any] | None, error: str | None) -> dict[str, Any]:

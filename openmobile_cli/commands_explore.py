@@ -36,6 +36,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Explore apps on the device pool and record screen–action–screen transitions."""
         from flows.explore import explore_flow, plan_explore
+        from flows.sharding import summary_of
 
         context = ctx_of(ctx)
         settings = context.settings(
@@ -51,8 +52,10 @@ def register(app: typer.Typer) -> None:
             # Every check (run name, seed, apps, shard params) before a flow starts.
             plan = plan_explore(settings, run, apps, seed)
             with follow(f"explore {run}", plan.sessions, lambda: _count_sessions(settings, run)):
-                summary = explore_flow(
-                    run=run, apps=list(plan.labels), seed=seed, config=settings.model_dump(mode="json")
+                summary = summary_of(
+                    lambda: explore_flow(
+                        run=run, apps=list(plan.labels), seed=seed, config=settings.model_dump(mode="json")
+                    )
                 )
         except OpenMobileError as exc:
             raise fail(exc, 1 if exc.transient else 2) from None
@@ -72,6 +75,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Re-submit a run's failed shards as a new flow run, each with its own recorded parameters."""
         from flows.rerun import plan_rerun, rerun_flow
+        from flows.sharding import ShardsFailed
 
         if not failed:
             raise fail("nothing to do: pass --failed to re-submit the failed shards", 2)
@@ -86,9 +90,12 @@ def register(app: typer.Typer) -> None:
                 return
             for name, shards in plan.failed.items():
                 console.print(f"re-submitting {len(shards)} failed {name} shard(s) of run {plan.run}")
-            summaries = rerun_flow(
-                run=plan.run, seed=seed, config=settings.model_dump(mode="json"), stages=stages
-            )
+            try:
+                summaries = rerun_flow(
+                    run=plan.run, seed=seed, config=settings.model_dump(mode="json"), stages=stages
+                )
+            except ShardsFailed as exc:
+                summaries = exc.summaries
         except OpenMobileError as exc:
             raise fail(exc, 1 if exc.transient else 2) from None
         any_failed = False

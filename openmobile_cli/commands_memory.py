@@ -27,17 +27,20 @@ def run_memory(
 ) -> dict:
     from flows.entry import run_settings
     from flows.memory import memory_flow, memory_targets
+    from flows.sharding import summary_of
 
     try:
         # A conflicting seed or an app the run never explored fails before the flow.
         memory_targets(run_settings(settings, run, seed, must_exist=True), run, apps)
         with console.status(f"building memory of run {run} (dedup, annotation, embeddings, index)"):
-            return memory_flow(
-                run=run,
-                apps=apps,
-                seed=seed,
-                config=settings.model_dump(mode="json"),
-                reannotate=reannotate,
+            return summary_of(
+                lambda: memory_flow(
+                    run=run,
+                    apps=apps,
+                    seed=seed,
+                    config=settings.model_dump(mode="json"),
+                    reannotate=reannotate,
+                )
             )
     except OpenMobileError as exc:
         raise fail(exc, 1 if exc.transient else 2) from None

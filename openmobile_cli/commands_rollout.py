@@ -78,6 +78,7 @@ def run_rollout(
     seed: int | None,
 ) -> dict[str, Any]:
     from flows.rollout import plan_rollout, rollout_flow
+    from flows.sharding import summary_of
 
     try:
         # An unknown app, a run without accepted tasks, a stray --round or a conflicting seed fails here.
@@ -99,15 +100,17 @@ def run_rollout(
             + f" on {plan.settings.devices.spec}; {len(plan.shards.skipped)} shard(s) done earlier"
         )
         with follow(f"rollout {cfg.strategy}: trajectories", plan.total, played):
-            return rollout_flow(
-                run=run,
-                strategy=strategy,
-                round=round,
-                apps=apps,
-                limit=limit,
-                devices=devices,
-                seed=seed,
-                config=settings.model_dump(mode="json"),
+            return summary_of(
+                lambda: rollout_flow(
+                    run=run,
+                    strategy=strategy,
+                    round=round,
+                    apps=apps,
+                    limit=limit,
+                    devices=devices,
+                    seed=seed,
+                    config=settings.model_dump(mode="json"),
+                )
             )
     except OpenMobileError as exc:
         raise fail(exc, 1 if exc.transient else 2) from None

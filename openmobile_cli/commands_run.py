@@ -14,9 +14,10 @@ from openmobile_cli.context import console, ctx_of, fail, print_table, run_store
 from openmobile_cli.progress import follow
 from openmobile_cli.summaries import report
 from openmobile_core.config import ROLES, Settings
-from openmobile_core.errors import OpenMobileError
+from openmobile_core.errors import ConfigError, OpenMobileError
 from openmobile_core.store.exploration import ExplorationRepo
 from openmobile_core.store.memory import MemoryRepo
+from openmobile_core.store.records.rollout import STRATEGIES
 
 # Tasks per app that `openmobile run` rolls out: enough for the strategy table, small enough that
 # `make run` stays a demo (docs/rollout.md).
@@ -31,8 +32,17 @@ def register(app: typer.Typer) -> None:
         sessions: Annotated[int, typer.Option(help="exploration sessions per app")] = 2,
         devices: Annotated[str | None, typer.Option(help="device pool spec")] = None,
         rollout_limit: Annotated[
-            int, typer.Option(help="accepted tasks per app rolled out (error_intervention)", min=1)
+            int, typer.Option(help="accepted tasks per app rolled out", min=1)
         ] = ROLLOUT_LIMIT,
+        apps: Annotated[
+            str, typer.Option(help="'all' or comma-separated packages (default: every app of the pool)")
+        ] = "all",
+        strategy: Annotated[
+            str,
+            typer.Option(
+                help="rollout strategy: expert | self_evolution | random_switch | error_intervention"
+            ),
+        ] = "error_intervention",
     ) -> None:
         """The pipeline stages that exist so far, end to end, on a small budget: explore every app of the
         simulated phone, build its environment memory, synthesize tasks from it and roll the first
@@ -46,13 +56,17 @@ def register(app: typer.Typer) -> None:
         settings = context.settings(**{"devices.spec": devices, "explore.sessions_per_app": sessions})
         seed = context.explicit_seed()
         try:
-            plan = plan_explore(settings, run, "all", seed)
+            plan = plan_explore(settings, run, apps, seed)
+            if strategy not in STRATEGIES:
+                raise ConfigError(
+                    f"unknown rollout strategy {strategy!r}; strategies are {', '.join(STRATEGIES)}"
+                )
             store = run_store(settings)
             console.print(
                 f"[bold]OpenMobile Factory[/bold] run [cyan]{run}[/cyan]: exploring {len(plan.labels)} apps × "
                 f"{sessions} sessions × {settings.explore.steps} steps on {settings.devices.spec} "
                 f"(models: {_models(settings)}), then building its memory, synthesizing tasks and rolling "
-                f"out the first {rollout_limit} accepted task(s) per app (error_intervention), then exporting, "
+                f"out the first {rollout_limit} accepted task(s) per app ({strategy}), then exporting, "
                 "analysing and reporting the run"
             )
             sessions_done = lambda: store.count("sessions", "run_id = ?", [run])  # noqa: E731
@@ -65,7 +79,7 @@ def register(app: typer.Typer) -> None:
                     run=run,
                     apps=list(plan.labels),
                     seed=seed,
-                    strategy="error_intervention",
+                    strategy=strategy,
                     budgets=StageBudgets(sessions_per_app=sessions, rollout_limit=rollout_limit),
                 )
                 summaries = pipeline_flow(params=params, config=settings.model_dump(mode="json"))

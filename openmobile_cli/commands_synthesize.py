@@ -74,6 +74,7 @@ def run_synthesize(
     max_screens: int | None = None,
 ) -> dict:
     from flows.entry import run_settings
+    from flows.sharding import summary_of
     from flows.synthesize import synthesis_settings, synthesize_flow, synthesize_targets
 
     try:
@@ -83,13 +84,15 @@ def run_synthesize(
         )
         synthesize_targets(checked, run, apps)
         with console.status(f"synthesizing tasks of run {run} ({checked.synthesis.strategy})"):
-            return synthesize_flow(
-                run=run,
-                apps=apps,
-                config=settings.model_dump(mode="json"),
-                seed=seed,
-                strategy=strategy,
-                max_screens=max_screens,
+            return summary_of(
+                lambda: synthesize_flow(
+                    run=run,
+                    apps=apps,
+                    config=settings.model_dump(mode="json"),
+                    seed=seed,
+                    strategy=strategy,
+                    max_screens=max_screens,
+                )
             )
     except OpenMobileError as exc:
         raise fail(exc, 1 if exc.transient else 2) from None

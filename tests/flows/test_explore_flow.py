@@ -7,6 +7,7 @@ import asyncio
 import pytest
 from typer.testing import CliRunner
 
+from flows.sharding import ShardsFailed
 from openmobile_cli.main import app
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
@@ -155,7 +156,10 @@ def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir)
     )
     config = settings.model_dump(mode="json")
     # strict: without the limit on the server the shard fails loudly instead of running unbounded.
-    summary = explore_flow(run="gcl", apps=APPS[:1], sessions_per_app=1, steps=2, config=config)
+    # The stage's flow run ends Failed (never Completed with a failed shard inside).
+    with pytest.raises(ShardsFailed) as caught:
+        explore_flow(run="gcl", apps=APPS[:1], sessions_per_app=1, steps=2, config=config)
+    summary = caught.value.summary
     assert list(summary["failed"]) == APPS[:1] and not summary["done"]
     assert "devices-sim-2" in summary["failed"][APPS[0]]
 

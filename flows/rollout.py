@@ -19,11 +19,12 @@ from prefect.artifacts import create_table_artifact
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import app_tag, flow_run_namer, run_tag, shard_tags, stage_tag
+from flows.naming import app_tag, flow_run_namer, run_tag, shard_tags, stage_tag, tag_flow_run
 from flows.sharding import (
     ShardPlan,
     artifact_key,
     collect,
+    finish,
     honour_asked,
     open_shards,
     plan_shards,
@@ -220,6 +221,7 @@ def rollout_flow(
         redo=redo,
     )
     settings = plan.settings
+    tag_flow_run(run, plan.stage)
     store = store_for(settings.data_dir)
     open_shards(RunRepo(store), plan.shards)
     cfg = settings.rollout
@@ -262,14 +264,16 @@ def rollout_flow(
             key=artifact_key(FAMILY, run, "strategies"),
             description=f"rollout of run {run}: one row per strategy over the {plan.total} task(s) just rolled out",
         )
-    return {
-        **summary.as_dict(),
-        "stage": plan.stage,
-        "strategy": cfg.strategy,
-        "round": cfg.round,
-        "task_ids": list(plan.task_ids),
-        "table": table,
-    }
+    return finish(
+        {
+            **summary.as_dict(),
+            "stage": plan.stage,
+            "strategy": cfg.strategy,
+            "round": cfg.round,
+            "task_ids": list(plan.task_ids),
+            "table": table,
+        }
+    )
 
 
 def _recorded_tasks(store: Store, run: str, stage: str, name: str) -> list[str]:

@@ -33,6 +33,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Health of every device in the pool: a screenshot and a hierarchy within the timeout."""
         from openmobile_core.device.pool import DevicePool
+        from tasks.runtime import host_name
 
         settings = ctx_of(ctx).settings(
             **{"devices.spec": spec, "devices.adb_port": adb_port, "devices.health_timeout": timeout}
@@ -50,7 +51,7 @@ def register(app: typer.Typer) -> None:
                     {
                         "spec": config.spec,
                         "size": sum(r.healthy for r in reports),
-                        "concurrency_limit": pool.concurrency_name,
+                        "concurrency_limit": pool.concurrency_name(host_name(settings.orchestration)),
                         "devices": [
                             {
                                 "serial": r.serial,
@@ -67,7 +68,7 @@ def register(app: typer.Typer) -> None:
                 )
             )
         else:
-            table = Table(title=f"devices {config.spec} (concurrency limit {pool.concurrency_name})")
+            table = Table(title=f"devices {config.spec} (concurrency limit {pool.concurrency_name(host_name(settings.orchestration))})")
             table.add_column("serial", no_wrap=True)
             for column in ("health", "screen", "foreground app", "nodes", "check ms"):
                 table.add_column(column, overflow="fold")

@@ -1,16 +1,15 @@
 """Leasing a device for one task: the process pool's lease, plus the Prefect global concurrency slot
-named after the pool when runs span processes (``orchestration.global_concurrency``)."""
+named after this host's pool (``devices-<host>-<spec>``) when runs span processes
+(``orchestration.global_concurrency``)."""
 
 from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterator
 
-from prefect.concurrency.sync import concurrency
-
 from openmobile_core.config import Settings
 from openmobile_core.device.base import Device
-from tasks.runtime import pool_for
+from tasks.runtime import global_slot, host_name, pool_for
 
 
 @contextlib.contextmanager
@@ -20,7 +19,6 @@ def leased_device(settings: Settings) -> Iterator[Device]:
     with contextlib.ExitStack() as stack:
         if settings.orchestration.global_concurrency:
             # strict: a limit that does not exist on the server is an error, not a silent no-op.
-            stack.enter_context(
-                concurrency(pool.concurrency_name, occupy=1, timeout_seconds=timeout, strict=True)
-            )
+            name = pool.concurrency_name(host_name(settings.orchestration))
+            stack.enter_context(global_slot(name, timeout))
         yield stack.enter_context(pool.lease(timeout=timeout))

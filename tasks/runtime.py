@@ -6,12 +6,17 @@ so that every task thread of the flow process uses the one DuckDB connection and
 
 from __future__ import annotations
 
+import contextlib
 import os
+import socket
 import threading
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from openmobile_core.config import DevicesConfig, Settings
+from prefect.concurrency.sync import concurrency
+from prefect.concurrency.asyncio import ConcurrencySlotAcquisitionError
+
+from openmobile_core.config import DevicesConfig, OrchestrationConfig, Settings
 from openmobile_core.device.pool import DevicePool
 from openmobile_core.errors import ConfigError
 from openmobile_core.explore.text import RoleTextSource
@@ -26,7 +31,7 @@ from openmobile_core.store import Store
 _lock = threading.Lock()
 _stores: dict[Path, Store] = {}
 _pools: dict[tuple[str, int, str], DevicePool] = {}
-_clients: dict[tuple[Path, str], ModelClient] = {}
+_clients: dict[tuple[Path, str, bool], ModelClient] = {}
 _embedders: dict[tuple[str, int], Embedder] = {}
 
 
@@ -50,11 +55,33 @@ def pool_for(devices: DevicesConfig, seed: int) -> DevicePool:
         return pool
 
 
+def host_name(orchestration: OrchestrationConfig) -> str:
+    """This host's name in concurrency limits: ``orchestration.host``, default the hostname."""
+    return orchestration.host or socket.gethostname()
+
+
+@contextlib.contextmanager
+def global_slot(name: str, timeout: float | None = None) -> Iterator[None]:
+    """One slot of the Prefect global concurrency limit ``name``, strict: a limit missing on the
+    server is a ``ConfigError`` naming the fix, never a silent unbounded run."""
+    with contextlib.ExitStack() as stack:
+        try:
+            stack.enter_context(concurrency(name, occupy=1, timeout_seconds=timeout, strict=True))
+        except ConcurrencySlotAcquisitionError as exc:
+            raise ConfigError(
+                f"global concurrency limit {name!r} is missing on the Prefect server ({exc}); "
+                "`openmobile deploy` creates it (or turn orchestration.global_concurrency off)"
+            ) from exc
+        yield
+
+
 def client_for(settings: Settings) -> ModelClient:
     """One model client per data dir and model configuration; keys come from the environment here,
-    at the entry of the flow process, and nowhere else."""
+    at the entry of the flow process, and nowhere else. With ``orchestration.global_concurrency``
+    each real model request also holds a slot of its endpoint's ``model-<slug>`` limit."""
     store = store_for(settings.data_dir)
-    key = (Path(settings.data_dir).resolve(), settings.models.model_dump_json())
+    shared = settings.orchestration.global_concurrency
+    key = (Path(settings.data_dir).resolve(), settings.models.model_dump_json(), shared)
     with _lock:
         client = _clients.get(key)
         if client is None:
@@ -64,6 +91,7 @@ def client_for(settings: Settings) -> ModelClient:
                 api_keys=resolve_api_keys(settings.models, os.environ),
                 retry=RetryPolicy(**settings.models.retry.model_dump()),
                 seed=settings.seed,
+                slot=global_slot if shared else None,
             )
             _clients[key] = client
         return client

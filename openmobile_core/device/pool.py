@@ -7,7 +7,7 @@ uiautomator2 driver, imported only when an adb device is first made — so a sim
 uiautomator2 and an adb pool never imports the simulator. The pool also says which apps it can
 explore and their labels (``app_labels``): the simulated phone's own, or ``devices.app_labels`` and the
 packages asked for on an adb pool. ``size`` is the parallelism of every flow; across processes, a Prefect global
-concurrency limit named ``concurrency_name`` bounds the shards (see docs/devices.md).
+concurrency limit named ``concurrency_name`` (per host and spec) bounds the shards (docs/deployments.md).
 """
 
 from __future__ import annotations
@@ -66,10 +66,18 @@ def parse_spec(spec: str) -> PoolSpec:
     raise ConfigError(f"device spec {spec!r}: expected 'sim:N', 'adb:SERIAL,…' or 'adb:auto'")
 
 
-def concurrency_name(spec: str) -> str:
-    """The Prefect global concurrency limit for a pool: ``sim:4`` → ``devices-sim-4``."""
-    slug = re.sub(r"[^a-z0-9]+", "-", parse_spec(spec).text.lower()).strip("-")
-    return f"devices-{slug}"
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+
+
+def concurrency_name(spec: str, host: str) -> str:
+    """The Prefect global concurrency limit for a pool on a host: ``sim:4`` on ``lab-1`` →
+    ``devices-lab-1-sim-4``. The host is in the name because ``sim:4`` (or ``adb:auto``) on two hosts
+    are different devices; the entry passes it in (``orchestration.host``, default the hostname)."""
+    host_slug = _slug(host)
+    if not host_slug:
+        raise ConfigError(f"host name {host!r} has no letters or digits to name a concurrency limit")
+    return f"devices-{host_slug}-{_slug(parse_spec(spec).text)}"
 
 
 def app_labels(spec: str, config: DevicesConfig, wanted: str | Sequence[str] = "all") -> dict[str, str]:
@@ -229,9 +237,9 @@ class DevicePool:
     def serials(self) -> list[str]:
         return [s.serial for s in self._slots]
 
-    @property
-    def concurrency_name(self) -> str:
-        return concurrency_name(self.spec.text)
+    def concurrency_name(self, host: str) -> str:
+        """This pool's Prefect global concurrency limit on ``host`` (see ``concurrency_name``)."""
+        return concurrency_name(self.spec.text, host)
 
     def app_labels(self, wanted: str | Sequence[str] = "all") -> dict[str, str]:
         """The apps this pool can explore, with labels (see the module function ``app_labels``)."""

@@ -3,7 +3,7 @@
 Concurrency design (one, used everywhere): callers are threads — stage code, Prefect task threads,
 or ``ModelClient.map``'s pool — and each (model, api_base) has one process-wide
 ``BoundedSemaphore`` sized by ``max_concurrency``, held only while an HTTP request is in flight,
-never while backing off.
+never while backing off. Across processes, an injected ``Slot`` (``llm/slots.py``) is held inside it.
 
 Over 400 lines on purpose: the call's steps share one state (attempt, cache key, ledger row) and
 read top to bottom as one path.
@@ -32,6 +32,7 @@ from openmobile_core.errors import (
 from openmobile_core.llm.keys import ApiKey, Redactor, install_log_redaction
 from openmobile_core.llm.messages import Message, request_hash, to_wire
 from openmobile_core.llm.retry import Jitter, RetryPolicy
+from openmobile_core.llm.slots import Slot, model_limit_name, no_slot
 from openmobile_core.llm.structured import OutputInvalid, reask_message
 from openmobile_core.llm.transport import Endpoint, Failure, LiteLLMTransport, RawReply, TransportFailure
 from openmobile_core.store.llm_calls import CallStatus, LlmCallRecord, LlmCallRepo
@@ -158,9 +159,11 @@ class ModelCaller:
         retry: RetryPolicy | None = None,
         seed: int = 0,
         transport: LiteLLMTransport | None = None,
+        slot: Slot | None = None,
     ) -> None:
         self.models = models
         self.repo = repo
+        self.slot = slot or no_slot
         self.api_keys = dict(api_keys or {})
         self.retry = retry or RetryPolicy()
         self.redact = Redactor(k.reveal() for k in self.api_keys.values())
@@ -373,12 +376,15 @@ class ModelCaller:
     ) -> RawReply:
         """One exchange, retried on 429, timeouts, connection errors and 5xx with backoff."""
         semaphore = self._semaphore(cfg)
+        limit = model_limit_name(cfg.model, cfg.api_base)
         retry = 0
         while True:
             tally.attempts += 1
             self.counters.add("http_requests")
             try:
-                with semaphore:
+                # The process bound first, then the cross-process slot: a thread never holds a
+                # server slot while it waits for its own process.
+                with semaphore, self.slot(limit):
                     reply = self.transport.send(
                         endpoint, wire, temperature=cfg.temperature, max_tokens=cfg.max_tokens
                     )

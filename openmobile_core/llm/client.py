@@ -27,6 +27,7 @@ from openmobile_core.llm.messages import Message
 from openmobile_core.llm.offline import OfflineBackend, default_offline_backend
 from openmobile_core.llm.prompts.base import Prompt
 from openmobile_core.llm.retry import RetryPolicy
+from openmobile_core.llm.slots import Slot
 from openmobile_core.llm.transport import LiteLLMTransport
 from openmobile_core.store.db import Store
 from openmobile_core.store.llm_calls import LlmCallRecord, LlmCallRepo
@@ -95,8 +96,11 @@ class ModelClient:
         offline: OfflineBackend | None = None,
         seed: int = 0,
         transport: LiteLLMTransport | None = None,
+        slot: Slot | None = None,
         _caller: ModelCaller | None = None,
     ) -> None:
+        """``slot`` (limit name → context manager) is held around each real model request, e.g. a
+        Prefect global concurrency slot per endpoint (``llm/slots.py``); offline calls take none."""
         self.models = models
         self.run_id = run_id
         self.shard_id = shard_id
@@ -108,6 +112,7 @@ class ModelClient:
             retry=retry,
             seed=seed,
             transport=transport,
+            slot=slot,
         )
 
     def bind(self, *, run_id: str | None = None, shard_id: str | None = None) -> ModelClient:

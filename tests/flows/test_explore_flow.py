@@ -151,18 +151,18 @@ def test_global_concurrency_limit_is_required_and_used(prefect_server, data_dir)
     settings = _settings(
         data_dir,
         devices={"spec": "sim:2"},
-        orchestration={"retries": 0, "retry_delay": 0, "global_concurrency": True},
+        orchestration={"retries": 0, "retry_delay": 0, "global_concurrency": True, "host": "lab-1"},
     )
     config = settings.model_dump(mode="json")
     # strict: without the limit on the server the shard fails loudly instead of running unbounded.
     summary = explore_flow(run="gcl", apps=APPS[:1], sessions_per_app=1, steps=2, config=config)
     assert list(summary["failed"]) == APPS[:1] and not summary["done"]
-    assert "devices-sim-2" in summary["failed"][APPS[0]]
+    assert "devices-lab-1-sim-2" in summary["failed"][APPS[0]]
 
     async def create() -> None:
         async with get_client() as client:
             await client.create_global_concurrency_limit(
-                GlobalConcurrencyLimitCreate(name="devices-sim-2", limit=2)
+                GlobalConcurrencyLimitCreate(name="devices-lab-1-sim-2", limit=2)
             )
 
     asyncio.run(create())

@@ -29,9 +29,15 @@ def test_parse_specs():
 
 
 def test_concurrency_limit_names():
-    assert concurrency_name("sim:4") == "devices-sim-4"
-    assert concurrency_name("adb:emulator-5554,emulator-5556") == "devices-adb-emulator-5554-emulator-5556"
-    assert concurrency_name("adb:auto") == "devices-adb-auto"
+    assert concurrency_name("sim:4", "lab-1") == "devices-lab-1-sim-4"
+    assert concurrency_name("sim:4", "Lab_2.local") == "devices-lab-2-local-sim-4"
+    assert (
+        concurrency_name("adb:emulator-5554,emulator-5556", "h")
+        == "devices-h-adb-emulator-5554-emulator-5556"
+    )
+    assert concurrency_name("adb:auto", "h") == "devices-h-adb-auto"
+    with pytest.raises(ConfigError):
+        concurrency_name("sim:1", "--")
 
 
 def test_sim_pool_is_lazy_seeded_and_never_imports_uiautomator2():

@@ -13,8 +13,8 @@ import threading
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from prefect.concurrency.sync import concurrency
 from prefect.concurrency.asyncio import ConcurrencySlotAcquisitionError
+from prefect.concurrency.sync import concurrency
 
 from openmobile_core.config import DevicesConfig, OrchestrationConfig, Settings
 from openmobile_core.device.pool import DevicePool

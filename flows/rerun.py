@@ -1,4 +1,5 @@
-"""Re-submit a run's failed shards, stage by stage, each with the parameters it recorded."""
+"""Re-submit a run's failed shards, stage by stage, each with the parameters it recorded (only some
+stages or apps when asked): what ``openmobile rerun --failed`` and the ``rerun-failed`` deployment run."""
 
 from __future__ import annotations
 
@@ -117,11 +118,15 @@ class RerunPlan:
 
 
 def plan_rerun(
-    settings: Settings, run: str | None, seed: int | None = None, stages: list[str] | None = None
+    settings: Settings,
+    run: str | None,
+    seed: int | None = None,
+    stages: list[str] | None = None,
+    apps: list[str] | None = None,
 ) -> RerunPlan:
     """Which shards a rerun re-submits (only those of ``stages`` when given: a stage, or a family
-    such as ``rollout`` for all its strategies); checks the run, its seed and that every stage can
-    be rerun before anything starts (``ConfigError`` otherwise)."""
+    such as ``rollout`` for all its strategies; only those of ``apps`` when given); checks the run,
+    its seed, the apps and that every stage can be rerun before anything starts (``ConfigError``)."""
     runs = RunRepo(store_for(settings.data_dir))
     run = run or runs.latest_run()
     if run is None:
@@ -130,7 +135,21 @@ def plan_rerun(
     bad = [w for w in stages or [] if stage_family(w) not in STAGES]
     if bad:
         raise ConfigError(f"unknown stage(s) {', '.join(bad)}; stages are {', '.join(STAGES)}")
-    shards = [s for s in runs.shards(run_id=run, status="failed") if _selected(s.stage, stages)]
+    if apps is not None:
+        apps = [a.strip() for a in apps if a.strip()]
+        if not apps:
+            raise ConfigError("--apps names no package: give comma-separated packages, or leave it out")
+        known = {s.app for s in runs.shards(run_id=run)}
+        unknown = [a for a in apps if a not in known]
+        if unknown:
+            raise ConfigError(
+                f"run {run} has no shard of app(s) {', '.join(unknown)}; its apps: {', '.join(sorted(known))}"
+            )
+    shards = [
+        s
+        for s in runs.shards(run_id=run, status="failed")
+        if _selected(s.stage, stages) and (apps is None or s.app in apps)
+    ]
     unknown = sorted({s.stage for s in shards if stage_family(s.stage) not in RERUNNERS})
     if unknown:
         raise ConfigError(f"cannot rerun stage(s) {', '.join(unknown)} yet")
@@ -144,11 +163,12 @@ def rerun_flow(
     seed: int | None = None,
     config: dict[str, Any] | None = None,
     stages: list[str] | None = None,
+    apps: list[str] | None = None,
 ) -> dict:
-    """Re-submit the failed shards of ``run`` (default: the latest; only ``stages`` when given);
-    returns ``{stage: summary}``."""
+    """Re-submit the failed shards of ``run`` (default: the latest; only ``stages`` / ``apps`` when
+    given) under the same run id; returns ``{stage: summary}``. Done shards are never touched."""
     settings = flow_settings(config)
-    plan = plan_rerun(settings, run, seed, stages)
+    plan = plan_rerun(settings, run, seed, stages, apps)
     summaries: dict[str, Any] = {}
     for stage, shards in plan.failed.items():
         get_run_logger().info(f"re-submitting {len(shards)} failed {stage} shard(s) of run {plan.run}")

@@ -69,6 +69,9 @@ def register(app: typer.Typer) -> None:
                 help="only these stages, comma-separated: a stage (rollout.expert) or a family (rollout)"
             ),
         ] = None,
+        apps: Annotated[
+            str | None, typer.Option(help="only the failed shards of these packages, comma-separated")
+        ] = None,
     ) -> None:
         """Re-submit a run's failed shards as a new flow run, each with its own recorded parameters."""
         from flows.rerun import plan_rerun, rerun_flow
@@ -80,14 +83,19 @@ def register(app: typer.Typer) -> None:
         seed = context.explicit_seed()
         try:
             stages = [s.strip() for s in stage.split(",") if s.strip()] if stage else None
-            plan = plan_rerun(settings, run, seed, stages)
+            packages = apps.split(",") if apps is not None else None
+            plan = plan_rerun(settings, run, seed, stages, packages)
             if not plan.failed:
                 console.print(f"run {plan.run}: no failed shards")
                 return
             for name, shards in plan.failed.items():
                 console.print(f"re-submitting {len(shards)} failed {name} shard(s) of run {plan.run}")
             summaries = rerun_flow(
-                run=plan.run, seed=seed, config=settings.model_dump(mode="json"), stages=stages
+                run=plan.run,
+                seed=seed,
+                config=settings.model_dump(mode="json"),
+                stages=stages,
+                apps=[a.strip() for a in packages if a.strip()] if packages is not None else None,
             )
         except OpenMobileError as exc:
             raise fail(exc, 1 if exc.transient else 2) from None

@@ -180,6 +180,7 @@ def _noop_cell(counts: tuple[int, int] | None) -> str:
 def _register() -> None:
     from openmobile_cli import (
         commands_analysis,
+        commands_deploy,
         commands_devices,
         commands_explore,
         commands_export,
@@ -201,6 +202,7 @@ def _register() -> None:
     commands_rollout.register(app)
     commands_export.register(app)
     commands_analysis.register(app)
+    commands_deploy.register(app)
 
 
 _register()

@@ -45,6 +45,14 @@ def base_env(home: Path) -> dict[str, str]:
     return env
 
 
+# A scheduler that looks every second and schedules the next runs at once (the defaults: every 60 s).
+SCHEDULER_SETTINGS = {
+    "PREFECT_SERVER_SERVICES_SCHEDULER_LOOP_SECONDS": "1",
+    "PREFECT_SERVER_SERVICES_SCHEDULER_MIN_RUNS": "1",
+    "PREFECT_SERVER_SERVICES_SCHEDULER_MAX_RUNS": "3",
+}
+
+
 @dataclass(frozen=True)
 class PrefectServer:
     api_url: str  # http://127.0.0.1:PORT/api
@@ -63,8 +71,11 @@ class PrefectServer:
 
 
 @contextlib.contextmanager
-def running_server(home: Path, timeout: float = 180.0) -> Iterator[PrefectServer]:
-    """Start ``prefect server start`` bound to 127.0.0.1 on a free port; stop it on exit."""
+def running_server(
+    home: Path, timeout: float = 180.0, env: Mapping[str, str] | None = None
+) -> Iterator[PrefectServer]:
+    """Start ``prefect server start`` bound to 127.0.0.1 on a free port; stop it on exit. ``env`` adds
+    server settings (e.g. ``SCHEDULER_SETTINGS`` for the tests of schedules)."""
     home.mkdir(parents=True, exist_ok=True)
     port = free_port()
     api = f"http://127.0.0.1:{port}/api"
@@ -75,6 +86,7 @@ def running_server(home: Path, timeout: float = 180.0) -> Iterator[PrefectServer
             "PREFECT_UI_API_URL": api,
             "PREFECT_SERVER_API_HOST": "127.0.0.1",
             "PREFECT_SERVER_API_PORT": str(port),
+            **dict(env or {}),
         }
     )
     log = home / "server.log"

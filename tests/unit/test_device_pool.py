@@ -202,12 +202,13 @@ def test_closed_pool_leases_nothing():
         pool.acquire(timeout=0.1)
 
 
-def test_cli_devices_shows_three_healthy_sim_devices(tmp_path):
+def test_cli_devices_shows_three_healthy_sim_devices(tmp_path, monkeypatch):
     from openmobile_cli.main import app
 
+    monkeypatch.setenv("OPENMOBILE_ORCHESTRATION__HOST", "lab-1")
     result = CliRunner().invoke(app, ["devices", "--devices", "sim:3", "--data-dir", str(tmp_path)])
     assert result.exit_code == 0, result.output
     assert result.output.count("healthy") == 3 + 1  # three rows and the "3/3 healthy" line
-    assert "3/3 healthy" in result.output and "devices-sim-3" in result.output
+    assert "3/3 healthy" in result.output and "devices-lab-1-sim-3" in result.output
     as_json = CliRunner().invoke(app, ["devices", "--devices", "sim:2", "--json"])
     assert as_json.exit_code == 0 and '"size": 2' in as_json.output

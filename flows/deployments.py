@@ -10,7 +10,7 @@ import importlib
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from datetime import timedelta
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 from uuid import UUID
@@ -34,7 +34,7 @@ DEFAULT_FILE = Path(__file__).resolve().parents[1] / "deploy" / "prefect.yaml"
 # The work pool the file names for the flows that own the store; orchestration.work_pool renames it.
 DEFAULT_POOL = "openmobile"
 _ENTRYPOINT = re.compile(r"^(?P<path>[A-Za-z0-9_/]+)\.py:(?P<attr>[A-Za-z_][A-Za-z0-9_]*)$")
-_SCHEDULE_KEYS = {"cron", "interval", "timezone", "active", "slug", "parameters", "anchor_date", "day_or"}
+_SCHEDULE_KEYS = {"cron", "interval", "timezone", "active", "slug", "parameters", "anchor_date"}
 _ENTRY_KEYS = {
     "name", "entrypoint", "description", "tags", "work_pool", "parameters", "schedules",
     "concurrency_limit", "version", "pull", "build", "push", "enforce_parameter_schema",
@@ -51,6 +51,7 @@ class ScheduleSpec:
     timezone: str | None = None
     active: bool = False
     parameters: Mapping[str, Any] = field(default_factory=dict)
+    anchor_date: str | None = None  # interval schedules: ISO time the intervals count from
 
     def create(self, active: bool | None) -> DeploymentScheduleCreate:
         """The schedule to send; ``active`` None leaves the server's switch as it is (an update must
@@ -58,8 +59,9 @@ class ScheduleSpec:
         if self.cron is not None:
             schedule: CronSchedule | IntervalSchedule = CronSchedule(cron=self.cron, timezone=self.timezone)
         else:
+            anchor = {"anchor_date": datetime.fromisoformat(self.anchor_date)} if self.anchor_date else {}
             schedule = IntervalSchedule(
-                interval=timedelta(seconds=float(self.interval or 0)), timezone=self.timezone
+                interval=timedelta(seconds=float(self.interval or 0)), timezone=self.timezone, **anchor
             )
         fields: dict[str, Any] = {
             "schedule": schedule,
@@ -87,14 +89,14 @@ class DeploymentSpec:
 
     @property
     def module_entrypoint(self) -> str:
-        """``flows/pipeline.py:pipeline_flow`` → ``flows.pipeline:pipeline_flow``."""
+        """``flows/pipeline.py:pipeline_flow`` → ``flows.pipeline.pipeline_flow`` (Prefect's module form)."""
         m = _ENTRYPOINT.match(self.entrypoint)
         assert m is not None  # checked when the spec was read
-        return f"{m['path'].replace('/', '.')}:{m['attr']}"
+        return f"{m['path'].replace('/', '.')}.{m['attr']}"
 
     def flow(self) -> Flow:
         """The flow object, imported by module path (never by file: a worker has the package)."""
-        module, _, attr = self.module_entrypoint.partition(":")
+        module, _, attr = self.module_entrypoint.rpartition(".")
         found = getattr(importlib.import_module(module), attr, None)
         if not isinstance(found, Flow):
             raise ConfigError(f"deployment {self.name}: {self.entrypoint} is not a Prefect flow")
@@ -178,6 +180,7 @@ def _schedule(where: str, index: int, raw: Any) -> ScheduleSpec:
         timezone=raw.get("timezone"),
         active=bool(raw.get("active", False)),
         parameters=raw.get("parameters") or {},
+        anchor_date=str(raw["anchor_date"]) if raw.get("anchor_date") else None,
     )
 
 

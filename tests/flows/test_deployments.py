@@ -1,0 +1,318 @@
+"""Deployments, schedules and the three ways to rerun failed shards, against ONE real
+``prefect server start`` on loopback and a real ``prefect worker start --type process``.
+
+One story, in order, so that every flow run serves a case (the worker runs one flow run at a time:
+they share the host's DuckDB file):
+  (e) ``openmobile deploy`` registers every deployment of deploy/prefect.yaml with its stable name,
+      tags and pool, and the limits; a second deploy updates in place and keeps a switched-on schedule;
+  (a) a deployment with a short interval schedule produces a scheduled run that the worker completes
+      (an explore run ``s`` in which two broken apps fail their shards: failures are data, not a crash);
+  (b) a pipeline run ``p`` with a broken app ends Failed; the host config is fixed; the UI's "Retry"
+      (the same API call) re-runs only that app's shards and the run ends Completed;
+  (c) the ``rerun-failed`` deployment, run with parameters, re-runs one failed app of ``s``;
+  (d) ``openmobile rerun --failed --apps`` re-runs the other one.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+import pytest
+import yaml
+from prefect.settings import PREFECT_API_URL, temporary_settings
+
+from flows.deployments import DEFAULT_FILE, load_specs, register, retry_flow_run
+from flows.rerun import plan_rerun
+from openmobile_core.config import load_config
+from openmobile_core.errors import ConfigError, StoreError
+from openmobile_core.store import Store
+from openmobile_core.store.runs import RunRepo
+from tasks.runtime import close_all
+from tests.fakes.prefect_server import SCHEDULER_SETTINGS, running_server, running_worker, wait_for
+
+pytestmark = [pytest.mark.prefect, pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parents[2]
+OK, BROKEN, BROKEN2 = "com.android.settings", "com.google.android.deskclock", "com.google.android.contacts"
+POOL = "openmobile"
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    home = tmp_path_factory.mktemp("prefect")
+    settings = {
+        **SCHEDULER_SETTINGS,
+        "PREFECT_SERVER_SERVICES_SCHEDULER_RECENT_DEPLOYMENTS_LOOP_SECONDS": "1",
+    }
+    with running_server(home, env=settings) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory) -> Path:
+    """This host's openmobile.yaml (absolute data_dir), read by every deployed flow run."""
+    root = tmp_path_factory.mktemp("host")
+    _write_host_config(root, broken=[BROKEN, BROKEN2])
+    return root
+
+
+def _write_host_config(root: Path, broken: list[str]) -> None:
+    config = {
+        "data_dir": str(root / "data"),
+        "devices": {"spec": "sim:2", "sim": {"broken_apps": broken}},
+        "explore": {"sessions_per_app": 1, "steps": 3},
+        "orchestration": {"retries": 0, "retry_delay": 0, "host": "lab-1"},
+    }
+    (root / "openmobile.yaml").write_text(yaml.safe_dump(config))
+
+
+def _cli(server, host: Path, *args: str, config: Path | None = None) -> subprocess.CompletedProcess:
+    env = server.env(PYTHONPATH=str(ROOT), OPENMOBILE_CONFIG=str(config or host / "openmobile.yaml"))
+    return subprocess.run(
+        [sys.executable, "-m", "openmobile_cli.main", *args],
+        cwd=host, env=env, capture_output=True, text=True, timeout=180,
+    )  # fmt: skip
+
+
+def _post(server, path: str, body: dict) -> list | dict:
+    with server.client() as client:
+        response = client.post(path, json=body)
+        response.raise_for_status()
+        return response.json()
+
+
+def _deployments(server) -> dict[str, dict]:
+    rows = _post(server, "/deployments/filter", {})
+    flows = {f["id"]: f["name"] for f in _post(server, "/flows/filter", {})}
+    return {f"{flows[d['flow_id']]}/{d['name']}": d for d in rows}
+
+
+def _flow_run(server, flow_run_id: str) -> dict:
+    with server.client() as client:
+        return client.get(f"/flow_runs/{flow_run_id}").json()
+
+
+def _final(server, flow_run_id: str, timeout: float = 150, after: int = 0) -> dict:
+    """The flow run once it is in a final state, on a run count above ``after``."""
+
+    def done():
+        run = _flow_run(server, flow_run_id)
+        state = run.get("state") or {}
+        final = state.get("type") in ("COMPLETED", "FAILED", "CRASHED", "CANCELLED")
+        return run if final and run["run_count"] > after else None
+
+    return wait_for(done, timeout, f"flow run {flow_run_id} to finish", every=0.5)
+
+
+def _run_deployment(server, full_name: str, parameters: dict) -> str:
+    deployment_id = _deployments(server)[full_name]["id"]
+    run = _post(server, f"/deployments/{deployment_id}/create_flow_run", {"parameters": parameters})
+    return run["id"]
+
+
+def _open(host: Path) -> Store:
+    """The host's store, opened once the flow run's process has let go of it (one writer per file)."""
+
+    def attempt():
+        try:
+            return Store(host / "data")
+        except StoreError:
+            return None
+
+    return wait_for(attempt, 30, "the flow run's process to release the DuckDB file", every=0.2)
+
+
+def _shards(host: Path, run: str) -> dict[tuple[str, str], tuple[str, int]]:
+    """(stage, app) → (status, attempts); the store is opened and closed at once."""
+    with _open(host) as store:
+        return {(s.stage, s.app): (s.status, s.attempts) for s in RunRepo(store).shards(run_id=run)}
+
+
+def _sessions(host: Path, run: str) -> dict[str, int]:
+    with _open(host) as store:
+        rows = (
+            store.cursor()
+            .execute("SELECT app, count(*) FROM sessions WHERE run_id = ? GROUP BY app", [run])
+            .fetchall()
+        )
+    return dict(rows)
+
+
+def _task_run_names(server, run: str) -> list[str]:
+    """The shard task runs (``<stage>:<package>``) of ``run`` over all its flow runs."""
+    rows = _post(server, "/task_runs/filter", {"task_runs": {"tags": {"all_": [f"run:{run}"]}}})
+    return sorted(r["name"] for r in rows if r["name"].startswith(("explore:", "memory:")))
+
+
+def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
+    started = time.monotonic()
+
+    def mark(what: str) -> None:  # where the time goes, in the -s output
+        print(f"{time.monotonic() - started:6.1f}s {what}")
+
+    # (e) openmobile deploy: every deployment of the file, stable names and tags, pools and limits.
+    deploy_config = tmp_path / "deploy.yaml"
+    deploy_config.write_text(
+        yaml.safe_dump(
+            {
+                "devices": {"spec": "sim:2"},
+                "orchestration": {"host": "lab-1"},
+                "models": {"judge": {"model": "openai/fake-judge", "api_base": "http://127.0.0.1:9/v1", "max_concurrency": 3}},
+            }
+        )
+    )  # fmt: skip
+    mark("deploy")
+    first = _cli(server, host, "deploy", config=deploy_config)
+    assert first.returncode == 0, first.stdout + first.stderr
+    specs = load_specs(DEFAULT_FILE)
+    expected = {
+        "pipeline/openmobile-pipeline", "explore/openmobile-explore", "memory/openmobile-memory",
+        "synthesize/openmobile-synthesize", "rollout/openmobile-rollout", "export/openmobile-export",
+        "rerun/rerun-failed",
+    }  # fmt: skip
+    deployed = _deployments(server)
+    assert set(deployed) == expected == {s.full_name for s in specs}
+    for spec in specs:
+        d = deployed[spec.full_name]
+        stage = spec.full_name.split("/")[0]
+        assert d["work_pool_name"] == POOL and "openmobile" in d["tags"], d
+        assert f"stage:{stage}" in d["tags"] or stage == "rerun"
+        assert d["entrypoint"] == spec.module_entrypoint  # MODULE entrypoint: any host's venv runs it
+    nightly = deployed["explore/openmobile-explore"]["schedules"]
+    assert [(s["slug"], s["active"], s["schedule"]["cron"]) for s in nightly] == [
+        ("nightly-explore", False, "0 2 * * *")
+    ]  # example schedules ship paused
+    limits = {row["name"]: row["limit"] for row in _post(server, "/v2/concurrency_limits/filter", {})}
+    assert limits["devices-lab-1-sim-2"] == 2
+    assert limits["model-openai-fake-judge-http-127-0-0-1-9-v1"] == 3
+
+    # An operator switches the nightly schedule on in the UI; the second deploy runs later (below).
+    with server.client() as client:
+        pipeline_id = deployed["explore/openmobile-explore"]["id"]
+        client.patch(
+            f"/deployments/{pipeline_id}/schedules/{nightly[0]['id']}", json={"active": True}
+        ).raise_for_status()
+
+    mark("(a)")
+    # (a) a deployment with a short interval schedule, from a prefect.yaml of its own (the loader is
+    # generic over the file's entries), registered in-process; its first run is due in a few seconds,
+    # the next a minute later.
+    anchor = (datetime.now(UTC) - timedelta(seconds=55)).isoformat()
+    sched_file = tmp_path / "prefect.yaml"
+    sched_file.write_text(
+        yaml.safe_dump(
+            {
+                "deployments": [
+                    {
+                        "name": "every-minute",
+                        "entrypoint": "flows/explore.py:explore_flow",
+                        "tags": ["openmobile", "stage:explore"],
+                        "work_pool": {"name": POOL},
+                        "parameters": {"run": "s", "apps": [OK, BROKEN, BROKEN2]},
+                        "schedules": [
+                            {"interval": 60, "anchor_date": anchor, "slug": "minutely", "active": True}
+                        ],
+                    }
+                ]
+            }
+        )
+    )
+    with temporary_settings({PREFECT_API_URL: server.api_url}):
+        (sched,) = register(load_specs(sched_file))
+    assert sched.full_name == "explore/every-minute" and sched.work_pool == POOL
+    sched_id = str(sched.id)
+
+    worker_env = {"PYTHONPATH": str(ROOT), "OPENMOBILE_CONFIG": str(host / "openmobile.yaml")}
+    with running_worker(server, POOL, host / "work", "lab-1", env=worker_env) as worker_log:
+
+        def scheduled_run():
+            body = {"flow_runs": {"deployment_id": {"any_": [sched_id]}}}
+            runs = [r for r in _post(server, "/flow_runs/filter", body) if r["state_type"] == "COMPLETED"]
+            return runs[0] if runs else None
+
+        try:
+            ran = wait_for(scheduled_run, 120, "the scheduled run to complete", every=0.5)
+        except AssertionError:
+            raise AssertionError(worker_log.read_text()[-4000:]) from None
+        assert ran["auto_scheduled"] and ran["name"] == "s-explore"
+        with server.client() as client:  # no more scheduled runs: the story goes on
+            client.delete(f"/deployments/{sched_id}").raise_for_status()
+        shards = _shards(host, "s")
+        assert shards[("explore", OK)] == ("done", 1)
+        assert shards[("explore", BROKEN)] == ("failed", 1) and shards[("explore", BROKEN2)] == ("failed", 1)
+
+        mark("(b) run")
+        # (b) a pipeline run whose explore shard of BROKEN fails: the other app goes on, the run fails.
+        pipeline = {
+            "params": {
+                "run": "p",
+                "apps": [OK, BROKEN],
+                # explore only: each later stage would add ~20 s per flow run (the embedding model
+                # loads in every run's process); they skip done shards the same way
+                "stages": {
+                    "memory": False,
+                    "synthesize": False,
+                    "rollout": False,
+                    "export": False,
+                    "analyze": False,
+                },
+            }
+        }
+        p_id = _run_deployment(server, "pipeline/openmobile-pipeline", pipeline)
+        again = _cli(server, host, "deploy", config=deploy_config)  # (e) twice, while the worker runs
+        assert again.returncode == 0, again.stdout + again.stderr
+        failed = _final(server, p_id)
+        assert failed["state_type"] == "FAILED", worker_log.read_text()[-4000:]
+        assert failed["name"] == "p-pipeline" and "PipelineFailed" in failed["state"]["message"]
+        before = _shards(host, "p")
+        assert before == {("explore", OK): ("done", 1), ("explore", BROKEN): ("failed", 1)}
+        assert _sessions(host, "p") == {OK: 1}
+        tasks_before = _task_run_names(server, "p")
+
+        redeployed = _deployments(server)
+        assert set(redeployed) == expected  # updated in place: no second copy of any deployment
+        assert all(redeployed[n]["id"] == deployed[n]["id"] for n in expected)
+        assert [s["active"] for s in redeployed["explore/openmobile-explore"]["schedules"]] == [True]
+
+        mark("(b) retry")
+        # The operator fixes the host; then the UI's "Retry" — the very call the UI makes.
+        _write_host_config(host, broken=[])
+        with temporary_settings({PREFECT_API_URL: server.api_url}):
+            retry_flow_run(p_id)
+        retried = _final(server, p_id, after=failed["run_count"])
+        assert retried["state_type"] == "COMPLETED", worker_log.read_text()[-4000:]
+        after = _shards(host, "p")
+        assert after == {("explore", OK): ("done", 1), ("explore", BROKEN): ("done", 2)}
+        assert _sessions(host, "p") == {OK: 1, BROKEN: 1}  # the done app's rows are not duplicated
+        new_tasks = list(_task_run_names(server, "p"))
+        for name in tasks_before:
+            new_tasks.remove(name)
+        assert new_tasks == [f"explore:{BROKEN}"]  # only the failed shard ran again
+
+        mark("(c)")
+        # (c) the rerun-failed deployment, "Run" with parameters: only BROKEN of run s.
+        c_id = _run_deployment(
+            server, "rerun/rerun-failed", {"run": "s", "apps": [BROKEN], "stages": ["explore"]}
+        )
+        rerun = _final(server, c_id)
+        assert rerun["state_type"] == "COMPLETED", worker_log.read_text()[-4000:]
+        shards = _shards(host, "s")
+        assert shards[("explore", BROKEN)] == ("done", 2)
+        assert shards[("explore", BROKEN2)] == ("failed", 1) and shards[("explore", OK)] == ("done", 1)
+
+    mark("(d)")
+    # (d) openmobile rerun --failed --apps (in this process's CLI; the worker is gone: one writer).
+    with pytest.raises(ConfigError, match="no shard of app"):  # checked before anything runs
+        plan_rerun(load_config(host / "openmobile.yaml", {}, env={}), "s", apps=["com.example.nope"])
+    close_all()
+    cli = _cli(server, host, "rerun", "--failed", "--run", "s", "--apps", BROKEN2)
+    assert cli.returncode == 0, cli.stdout + cli.stderr
+    assert _shards(host, "s") == {
+        ("explore", OK): ("done", 1), ("explore", BROKEN): ("done", 2), ("explore", BROKEN2): ("done", 2)
+    }  # fmt: skip
+    assert _sessions(host, "s") == {OK: 1, BROKEN: 1, BROKEN2: 1}
+    print(f"deployments story: {time.monotonic() - started:.0f}s after the server started")

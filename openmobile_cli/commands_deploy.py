@@ -15,6 +15,14 @@ from rich.table import Table
 from openmobile_cli.context import console, ctx_of, fail, print_table
 from openmobile_core.errors import OpenMobileError
 
+
+def _flow_run_environment() -> None:
+    """The environment flow runs inherit from ``serve`` / ``worker``: without the CLI's own quiet
+    default (``PREFECT_LOGGING_LEVEL=WARNING``, main.py), which would keep their INFO logs out of the UI."""
+    if os.environ.get("PREFECT_LOGGING_LEVEL") == "WARNING":
+        del os.environ["PREFECT_LOGGING_LEVEL"]
+
+
 FileOption = Annotated[
     Path | None, typer.Option("--file", help="deployments file (default: deploy/prefect.yaml of the project)")
 ]
@@ -95,6 +103,7 @@ def register(app: typer.Typer) -> None:
         try:
             specs = select(load_specs(file or DEFAULT_FILE), only)
             ensure_limits(limits_for(settings))
+            _flow_run_environment()
             serve_all(specs, activate=activate, limit=limit)
         except OpenMobileError as exc:
             raise fail(exc, 1 if exc.transient else 2) from None
@@ -134,4 +143,5 @@ def register(app: typer.Typer) -> None:
         argv += ["--limit", str(slots)]
         console.print(f"device limit {device.name} ({device.limit} slots); exec {' '.join(argv)}")
         sys.stdout.flush()
+        _flow_run_environment()
         os.execv(prefect, argv)

@@ -140,9 +140,11 @@ def running_worker(
     *,
     limit: int = 1,
     env: Mapping[str, str] | None = None,
+    command: list[str] | None = None,
 ) -> Iterator[Path]:
     """A ``prefect worker start --type process`` on ``pool`` in ``cwd`` (the host's working
-    directory), polling every second; yields its log file."""
+    directory), polling every second; yields its log file. ``command`` starts the worker another way
+    (e.g. ``openmobile worker``, which becomes that command)."""
     cwd.mkdir(parents=True, exist_ok=True)
     log = cwd / f"worker-{name}.log"
     worker_env = server.env(
@@ -153,7 +155,7 @@ def running_worker(
     )
     with log.open("wb") as out:
         proc = subprocess.Popen(
-            [
+            command or [
                 str(BIN / "prefect"), "worker", "start", "--pool", pool, "--type", "process",
                 "--name", name, "--limit", str(limit),
             ],

@@ -226,8 +226,12 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
     assert sched.full_name == "explore/every-minute" and sched.work_pool == POOL
     sched_id = str(sched.id)
 
+    # The worker: `openmobile worker` creates this host's device limit, then becomes the Prefect worker.
+    with server.client() as client:
+        client.delete("/v2/concurrency_limits/devices-lab-1-sim-2").raise_for_status()
     worker_env = {"PYTHONPATH": str(ROOT), "OPENMOBILE_CONFIG": str(host / "openmobile.yaml")}
-    with running_worker(server, POOL, host / "work", "lab-1", env=worker_env) as worker_log:
+    command = [sys.executable, "-m", "openmobile_cli.main", "worker", "--pool", POOL, "--name", "lab-1"]
+    with running_worker(server, POOL, host / "work", "lab-1", env=worker_env, command=command) as worker_log:
 
         def scheduled_run():
             body = {"flow_runs": {"deployment_id": {"any_": [sched_id]}}}
@@ -239,6 +243,10 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
         except AssertionError:
             raise AssertionError(worker_log.read_text()[-4000:]) from None
         assert ran["auto_scheduled"] and ran["name"] == "s-explore"
+        log = worker_log.read_text()
+        assert "device limit devices-lab-1-sim-2 (2 slots)" in log and "--limit 1" in log, log[:2000]
+        limits = {row["name"]: row["limit"] for row in _post(server, "/v2/concurrency_limits/filter", {})}
+        assert limits["devices-lab-1-sim-2"] == 2
         with server.client() as client:  # no more scheduled runs: the story goes on
             client.delete(f"/deployments/{sched_id}").raise_for_status()
         shards = _shards(host, "s")

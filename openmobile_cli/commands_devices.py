@@ -43,6 +43,7 @@ def register(app: typer.Typer) -> None:
             pool = DevicePool(config.spec, config=config, seed=settings.seed)
         except OpenMobileError as exc:
             raise fail(exc) from None
+        limit_name = pool.concurrency_name(host_name(settings.orchestration))
         with pool:
             reports = pool.health()
         if as_json:
@@ -51,7 +52,7 @@ def register(app: typer.Typer) -> None:
                     {
                         "spec": config.spec,
                         "size": sum(r.healthy for r in reports),
-                        "concurrency_limit": pool.concurrency_name(host_name(settings.orchestration)),
+                        "concurrency_limit": limit_name,
                         "devices": [
                             {
                                 "serial": r.serial,
@@ -68,7 +69,7 @@ def register(app: typer.Typer) -> None:
                 )
             )
         else:
-            table = Table(title=f"devices {config.spec} (concurrency limit {pool.concurrency_name(host_name(settings.orchestration))})")
+            table = Table(title=f"devices {config.spec} (concurrency limit {limit_name})")
             table.add_column("serial", no_wrap=True)
             for column in ("health", "screen", "foreground app", "nodes", "check ms"):
                 table.add_column(column, overflow="fold")

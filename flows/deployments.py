@@ -276,9 +276,7 @@ def register(
     """Apply every spec to the server at ``PREFECT_API_URL`` (creating missing work pools): a
     deployment that exists is updated in place (same id, schedules matched by slug), never duplicated."""
     require_api_url()
-    with get_client(sync_client=True) as client:
-        existing = {s.name for s in specs if _exists(client, s.full_name)}
-    built = [(s, build(s, pools=pools, activate=activate, exists=s.name in existing)) for s in specs]
+    built = _built(specs, pools=pools, activate=activate)
     for pool in sorted({d.work_pool_name for _, d in built if d.work_pool_name}):
         ensure_work_pool(pool)
     out = []
@@ -295,6 +293,15 @@ def register(
     return out
 
 
+def _built(
+    specs: list[DeploymentSpec], *, pools: Mapping[str, str] | None, activate: bool
+) -> list[tuple[DeploymentSpec, RunnerDeployment]]:
+    """Every spec built (all checked before anything is applied), knowing which already exist."""
+    with get_client(sync_client=True) as client:
+        existing = {s.name for s in specs if _exists(client, s.full_name)}
+    return [(s, build(s, pools=pools, activate=activate, exists=s.name in existing)) for s in specs]
+
+
 def _exists(client: Any, full_name: str) -> bool:
     try:
         client.read_deployment_by_name(full_name)
@@ -309,10 +316,11 @@ def serve_all(specs: list[DeploymentSpec], *, activate: bool = False, limit: int
     from prefect import serve
 
     require_api_url()
-    deployments = [build(spec, activate=activate) for spec in specs]
+    deployments = [d for _, d in _built(specs, pools=None, activate=activate)]
     for deployment in deployments:
         deployment.work_pool_name = None  # served, not pooled (Prefect warns otherwise)
-    serve(*deployments, limit=limit)
+    # Leave the schedules' switches to the operator: Prefect would pause them all on shutdown.
+    serve(*deployments, limit=limit, pause_on_shutdown=False)
 
 
 # concurrency limits ------------------------------------------------------------------------------

@@ -7,6 +7,7 @@ Also the UI's "Retry" of a flow run, made as the UI makes it (docs/deployments.m
 from __future__ import annotations
 
 import importlib
+import inspect
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -23,6 +24,7 @@ from prefect.client.schemas.schedules import CronSchedule, IntervalSchedule
 from prefect.deployments.runner import EntrypointType, RunnerDeployment
 from prefect.exceptions import ObjectNotFound
 from prefect.settings import PREFECT_API_URL
+from prefect.workers.process import ProcessWorker
 
 from openmobile_core.config import Settings
 from openmobile_core.device.pool import concurrency_name, parse_spec
@@ -210,13 +212,24 @@ def build(
     ``activate`` says so; otherwise a new deployment's are created paused and an existing one's keep
     the switch they have on the server (``exists``)."""
     pool = (pools or {}).get(spec.work_pool, spec.work_pool)
+    flow = spec.flow()
+    accepted = set(inspect.signature(flow.fn).parameters)
+    for where, params in [("parameters", spec.parameters)] + [
+        (f"schedule {s.slug} parameters", s.parameters) for s in spec.schedules
+    ]:
+        unknown = sorted(set(params) - accepted)
+        if unknown:
+            raise ConfigError(
+                f"deployment {spec.name}: {where} {', '.join(unknown)} are not parameters of flow "
+                f"{flow.name} ({', '.join(sorted(accepted))})"
+            )
 
     def active(s: ScheduleSpec) -> bool | None:
         if s.active or activate:
             return True
         return None if exists else False
 
-    return spec.flow().to_deployment(
+    return flow.to_deployment(
         name=spec.name,
         work_pool_name=pool,
         entrypoint_type=EntrypointType.MODULE_PATH,
@@ -242,8 +255,6 @@ def require_api_url() -> str:
 def ensure_work_pool(name: str, type: str = "process") -> bool:
     """Create the work pool ``name`` when it is missing (a process pool with Prefect's default job
     template); True when it was created. An existing pool is left as it is."""
-    from prefect.workers.process import ProcessWorker
-
     with get_client(sync_client=True) as client:
         try:
             client.read_work_pool(name)
@@ -378,6 +389,7 @@ def retry_flow_run(flow_run_id: UUID | str) -> None:
     """What the Prefect UI's "Retry" button does (prefect-ui-library ``WorkspaceFlowRunsApi.retryFlowRun``):
     ``POST /flow_runs/<id>/set_state`` with a forced scheduled ``AwaitingRetry`` state; the run's
     worker picks it up again and the pipeline re-runs only what is not done."""
+    require_api_url()
     with get_client(sync_client=True) as client:
         response = client.request(
             "POST",

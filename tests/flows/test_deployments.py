@@ -324,3 +324,44 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
     }  # fmt: skip
     assert _sessions(host, "s") == {OK: 1, BROKEN: 1, BROKEN2: 1}
     print(f"deployments story: {time.monotonic() - started:.0f}s after the server started")
+
+
+def test_model_requests_hold_their_endpoint_limit_on_the_server(server, tmp_path):
+    """``client_for`` with ``orchestration.global_concurrency`` holds a ``model-<slug>`` slot during
+    each real request (seen from inside the request), strictly: a missing limit is a ConfigError."""
+    from openmobile_core.config import Settings
+    from openmobile_core.llm.prompts.task_scoring import TASK_SCORING, ScoringInput
+    from openmobile_core.llm.slots import model_limit_name
+    from tasks.runtime import client_for
+    from tests.fakes.llm import fake_models, scores_reply
+    from tests.fakes.openai_server import FakeOpenAIServer
+
+    seen: list[int] = []
+
+    def reply(request):
+        with server.client() as client:  # the limit as the server sees it while the request is in flight
+            seen.append(client.get(f"/v2/concurrency_limits/{name}").json()["active_slots"])
+        return scores_reply(request)
+
+    with FakeOpenAIServer(reply) as llm, temporary_settings({PREFECT_API_URL: server.api_url}):
+        models = fake_models(llm.base_url, max_retries=0)
+        name = model_limit_name(models.judge.model, models.judge.api_base)
+        settings = Settings.model_validate(
+            {
+                "data_dir": str(tmp_path / "data"),
+                "models": models.model_dump(),
+                "orchestration": {"global_concurrency": True},
+            }
+        )
+        task = ScoringInput(app_name="Clock", task="Set an alarm for 7:00 AM")
+        try:
+            with pytest.raises(ConfigError, match=f"limit '{name}' is missing"):
+                client_for(settings).run(TASK_SCORING, task)
+            assert llm.requests == []  # no slot, no request
+            _post(server, "/v2/concurrency_limits/", {"name": name, "limit": 2})
+            client_for(settings).run(TASK_SCORING, task)
+        finally:
+            close_all()
+    assert seen == [1]
+    with server.client() as client:
+        assert client.get(f"/v2/concurrency_limits/{name}").json()["active_slots"] == 0

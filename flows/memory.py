@@ -14,8 +14,8 @@ from prefect import flow, get_run_logger
 from prefect.task_runners import ThreadPoolTaskRunner
 
 from flows.entry import configure_process, flow_settings, run_settings
-from flows.naming import flow_run_namer, shard_tags
-from flows.sharding import collect, honour_asked, open_shards, plan_shards, publish_table
+from flows.naming import flow_run_namer, shard_tags, tag_flow_run
+from flows.sharding import collect, finish, honour_asked, open_shards, plan_shards, publish_table
 from openmobile_core.config import Settings
 from openmobile_core.errors import ConfigError
 from openmobile_core.memory.build import ALL_APPS
@@ -72,6 +72,7 @@ def memory_flow(
     settings = flow_settings(config)
     configure_process(settings)
     settings = run_settings(settings, run, seed, must_exist=True)
+    tag_flow_run(run, STAGE)
     store = store_for(settings.data_dir)
     runs = RunRepo(store)
     # Global dedup (memory.per_app: false) compares screens across apps, so it is one shard.
@@ -110,8 +111,8 @@ def memory_flow(
                 "failures": summary.failed.get(app, "")[:200],
             }
         )
-    publish_table(STAGE, run, rows)
-    return summary.as_dict()
+    publish_table(STAGE, run, rows, store)
+    return finish(summary.as_dict())
 
 
 def _fmt(value: float | None) -> str:

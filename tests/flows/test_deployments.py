@@ -5,12 +5,13 @@ One story, in order, so that every flow run serves a case (the worker runs one f
 they share the host's DuckDB file):
   (e) ``openmobile deploy`` registers every deployment of deploy/prefect.yaml with its stable name,
       tags and pool, and the limits; a second deploy updates in place and keeps a switched-on schedule;
-  (a) a deployment with a short interval schedule produces a scheduled run that the worker completes
-      (an explore run ``s`` in which two broken apps fail their shards: failures are data, not a crash);
-  (b) a pipeline run ``p`` with a broken app ends Failed; the host config is fixed; the UI's "Retry"
-      (the same API call) re-runs only that app's shards and the run ends Completed;
-  (c) the ``rerun-failed`` deployment, run with parameters, re-runs one failed app of ``s``;
-  (d) ``openmobile rerun --failed --apps`` re-runs the other one.
+  (a) a deployment with a short interval schedule produces a scheduled run that the worker
+      (started with ``openmobile worker``) completes;
+  then a pipeline run ``p`` in which three broken apps fail their explore shards ends Failed (the
+  other app's shard done), the host config is fixed, and the failed shards are rerun one per way:
+  (d) ``openmobile rerun --failed --apps`` the first, (c) the ``rerun-failed`` deployment run with
+  parameters the second, (b) the UI's "Retry" of the failed pipeline run (the same API call) the
+  last: the run ends Completed; each time only the shards asked for ran, no row was duplicated.
 """
 
 from __future__ import annotations
@@ -37,7 +38,8 @@ from tests.fakes.prefect_server import SCHEDULER_SETTINGS, running_server, runni
 pytestmark = [pytest.mark.prefect, pytest.mark.slow]
 
 ROOT = Path(__file__).resolve().parents[2]
-OK, BROKEN, BROKEN2 = "com.android.settings", "com.google.android.deskclock", "com.google.android.contacts"
+OK = "com.android.settings"
+B1, B2, B3 = "com.google.android.deskclock", "com.google.android.contacts", "org.tasks"
 POOL = "openmobile"
 
 
@@ -56,7 +58,7 @@ def server(tmp_path_factory):
 def host(tmp_path_factory) -> Path:
     """This host's openmobile.yaml (absolute data_dir), read by every deployed flow run."""
     root = tmp_path_factory.mktemp("host")
-    _write_host_config(root, broken=[BROKEN, BROKEN2])
+    _write_host_config(root, broken=[B1, B2, B3])
     return root
 
 
@@ -142,6 +144,20 @@ def _sessions(host: Path, run: str) -> dict[str, int]:
     return dict(rows)
 
 
+def _explored(host: Path, run: str) -> dict[str, tuple[str, int]]:
+    return {app: v for (stage, app), v in _shards(host, run).items() if stage == "explore"}
+
+
+def _new_task_runs(server, run: str, before: list[str], expected: list[str]) -> list[str]:
+    """Check that exactly ``expected`` shard task runs were added since ``before``; the new list."""
+    now = _task_run_names(server, run)
+    added = list(now)
+    for name in before:
+        added.remove(name)
+    assert sorted(added) == sorted(expected), (added, expected)
+    return now
+
+
 def _task_run_names(server, run: str) -> list[str]:
     """The shard task runs (``<stage>:<package>``) of ``run`` over all its flow runs."""
     rows = _post(server, "/task_runs/filter", {"task_runs": {"tags": {"all_": [f"run:{run}"]}}})
@@ -212,7 +228,7 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
                         "entrypoint": "flows/explore.py:explore_flow",
                         "tags": ["openmobile", "stage:explore"],
                         "work_pool": {"name": POOL},
-                        "parameters": {"run": "s", "apps": [OK, BROKEN, BROKEN2]},
+                        "parameters": {"run": "s", "apps": [OK]},
                         "schedules": [
                             {"interval": 60, "anchor_date": anchor, "slug": "minutely", "active": True}
                         ],
@@ -249,16 +265,14 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
         assert limits["devices-lab-1-sim-2"] == 2
         with server.client() as client:  # no more scheduled runs: the story goes on
             client.delete(f"/deployments/{sched_id}").raise_for_status()
-        shards = _shards(host, "s")
-        assert shards[("explore", OK)] == ("done", 1)
-        assert shards[("explore", BROKEN)] == ("failed", 1) and shards[("explore", BROKEN2)] == ("failed", 1)
+        assert _shards(host, "s") == {("explore", OK): ("done", 1)}
 
         mark("(b) run")
-        # (b) a pipeline run whose explore shard of BROKEN fails: the other app goes on, the run fails.
+        # A pipeline run whose explore shards of B1, B2, B3 fail: OK's goes on, the run ends Failed.
         pipeline = {
             "params": {
                 "run": "p",
-                "apps": [OK, BROKEN],
+                "apps": [OK, B1, B2, B3],
                 # explore only: each later stage would add ~20 s per flow run (the embedding model
                 # loads in every run's process); they skip done shards the same way
                 "stages": {
@@ -276,53 +290,53 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
         failed = _final(server, p_id)
         assert failed["state_type"] == "FAILED", worker_log.read_text()[-4000:]
         assert failed["name"] == "p-pipeline" and "PipelineFailed" in failed["state"]["message"]
-        before = _shards(host, "p")
-        assert before == {("explore", OK): ("done", 1), ("explore", BROKEN): ("failed", 1)}
+        explore = {app: ("failed", 1) for app in (B1, B2, B3)} | {OK: ("done", 1)}
+        assert _explored(host, "p") == explore
         assert _sessions(host, "p") == {OK: 1}
-        tasks_before = _task_run_names(server, "p")
+        tasks = _task_run_names(server, "p")
 
         redeployed = _deployments(server)
         assert set(redeployed) == expected  # updated in place: no second copy of any deployment
         assert all(redeployed[n]["id"] == deployed[n]["id"] for n in expected)
         assert [s["active"] for s in redeployed["explore/openmobile-explore"]["schedules"]] == [True]
 
-        mark("(b) retry")
-        # The operator fixes the host; then the UI's "Retry" — the very call the UI makes.
+        # The operator fixes the host, then reruns the failed shards.
         _write_host_config(host, broken=[])
+
+        mark("(d)")
+        # (d) openmobile rerun --failed --apps (the CLI runs the flow in its own process; the worker
+        # is idle, so the DuckDB file has one writer).
+        with pytest.raises(ConfigError, match="no shard of app"):  # checked before anything runs
+            plan_rerun(load_config(host / "openmobile.yaml", {}, env={}), "p", apps=["com.example.nope"])
+        close_all()
+        cli = _cli(server, host, "rerun", "--failed", "--run", "p", "--apps", B1)
+        assert cli.returncode == 0, cli.stdout + cli.stderr
+        explore[B1] = ("done", 2)
+        assert _explored(host, "p") == explore
+        tasks = _new_task_runs(server, "p", tasks, [f"explore:{B1}"])
+
+        mark("(c)")
+        # (c) the rerun-failed deployment, "Run" with parameters: only B2.
+        c_id = _run_deployment(
+            server, "rerun/rerun-failed", {"run": "p", "apps": [B2], "stages": ["explore"]}
+        )
+        rerun = _final(server, c_id)
+        assert rerun["state_type"] == "COMPLETED", worker_log.read_text()[-4000:]
+        explore[B2] = ("done", 2)
+        assert _explored(host, "p") == explore
+        tasks = _new_task_runs(server, "p", tasks, [f"explore:{B2}"])
+
+        mark("(b) retry")
+        # (b) the UI's "Retry" of the failed pipeline run — the very call the UI makes: only B3 is left.
         with temporary_settings({PREFECT_API_URL: server.api_url}):
             retry_flow_run(p_id)
         retried = _final(server, p_id, after=failed["run_count"])
         assert retried["state_type"] == "COMPLETED", worker_log.read_text()[-4000:]
-        after = _shards(host, "p")
-        assert after == {("explore", OK): ("done", 1), ("explore", BROKEN): ("done", 2)}
-        assert _sessions(host, "p") == {OK: 1, BROKEN: 1}  # the done app's rows are not duplicated
-        new_tasks = list(_task_run_names(server, "p"))
-        for name in tasks_before:
-            new_tasks.remove(name)
-        assert new_tasks == [f"explore:{BROKEN}"]  # only the failed shard ran again
-
-        mark("(c)")
-        # (c) the rerun-failed deployment, "Run" with parameters: only BROKEN of run s.
-        c_id = _run_deployment(
-            server, "rerun/rerun-failed", {"run": "s", "apps": [BROKEN], "stages": ["explore"]}
-        )
-        rerun = _final(server, c_id)
-        assert rerun["state_type"] == "COMPLETED", worker_log.read_text()[-4000:]
-        shards = _shards(host, "s")
-        assert shards[("explore", BROKEN)] == ("done", 2)
-        assert shards[("explore", BROKEN2)] == ("failed", 1) and shards[("explore", OK)] == ("done", 1)
-
-    mark("(d)")
-    # (d) openmobile rerun --failed --apps (in this process's CLI; the worker is gone: one writer).
-    with pytest.raises(ConfigError, match="no shard of app"):  # checked before anything runs
-        plan_rerun(load_config(host / "openmobile.yaml", {}, env={}), "s", apps=["com.example.nope"])
-    close_all()
-    cli = _cli(server, host, "rerun", "--failed", "--run", "s", "--apps", BROKEN2)
-    assert cli.returncode == 0, cli.stdout + cli.stderr
-    assert _shards(host, "s") == {
-        ("explore", OK): ("done", 1), ("explore", BROKEN): ("done", 2), ("explore", BROKEN2): ("done", 2)
-    }  # fmt: skip
-    assert _sessions(host, "s") == {OK: 1, BROKEN: 1, BROKEN2: 1}
+        assert retried["name"] == "p-pipeline"  # the same flow run, the same run id
+        explore[B3] = ("done", 2)
+        assert _explored(host, "p") == explore
+        _new_task_runs(server, "p", tasks, [f"explore:{B3}"])
+        assert _sessions(host, "p") == dict.fromkeys((OK, B1, B2, B3), 1)  # no row duplicated
     print(f"deployments story: {time.monotonic() - started:.0f}s after the server started")
 
 

@@ -5,7 +5,7 @@
 #   openmobile serve                                     # serves them all, with their schedules, from one process
 #
 # `openmobile deploy` / `serve` read this file with flows/deployments.py and register MODULE entrypoints
-# (`flows.pipeline:pipeline_flow`), so a worker on any host whose venv has the project installed runs
+# (`flows.pipeline.pipeline_flow`), so a worker on any host whose venv has the project installed runs
 # them; `prefect deploy` registers the file entrypoints with the pull step below instead.
 #
 # Names are stable (`<flow>/<deployment>`, e.g. `pipeline/openmobile-pipeline`): runs, schedules and

@@ -33,6 +33,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Health of every device in the pool: a screenshot and a hierarchy within the timeout."""
         from openmobile_core.device.pool import DevicePool
+        from tasks.runtime import host_name
 
         settings = ctx_of(ctx).settings(
             **{"devices.spec": spec, "devices.adb_port": adb_port, "devices.health_timeout": timeout}
@@ -42,6 +43,7 @@ def register(app: typer.Typer) -> None:
             pool = DevicePool(config.spec, config=config, seed=settings.seed)
         except OpenMobileError as exc:
             raise fail(exc) from None
+        limit_name = pool.concurrency_name(host_name(settings.orchestration))
         with pool:
             reports = pool.health()
         if as_json:
@@ -50,7 +52,7 @@ def register(app: typer.Typer) -> None:
                     {
                         "spec": config.spec,
                         "size": sum(r.healthy for r in reports),
-                        "concurrency_limit": pool.concurrency_name,
+                        "concurrency_limit": limit_name,
                         "devices": [
                             {
                                 "serial": r.serial,
@@ -67,7 +69,7 @@ def register(app: typer.Typer) -> None:
                 )
             )
         else:
-            table = Table(title=f"devices {config.spec} (concurrency limit {pool.concurrency_name})")
+            table = Table(title=f"devices {config.spec} (concurrency limit {limit_name})")
             table.add_column("serial", no_wrap=True)
             for column in ("health", "screen", "foreground app", "nodes", "check ms"):
                 table.add_column(column, overflow="fold")

@@ -93,3 +93,14 @@ deployments:
     tags: [openmobile, "stage:rerun"]
     work_pool: {name: openmobile}
     parameters: {run: catalog}
+
+  # One device shard (explore or rollout) on a device host's worker: the explore and rollout flows start
+  # it when the store host's config sets orchestration.shard_deployment: shard/openmobile-shard and
+  # storage.shared_url (docs/hosts.md). No parameters or schedule: the parent flow passes them all.
+  # One process worker per emulator host, on its own pool, --limit = its devices:
+  #   OPENMOBILE_CONFIG=/etc/openmobile/host.yaml openmobile worker --pool openmobile-devices
+  - name: openmobile-shard
+    entrypoint: flows/shard.py:shard_flow
+    description: "one device shard (explore or rollout) on a device host; outputs through storage.shared_url"
+    tags: [openmobile, "stage:shard"]
+    work_pool: {name: openmobile-devices}

@@ -188,14 +188,15 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
     expected = {
         "pipeline/openmobile-pipeline", "explore/openmobile-explore", "memory/openmobile-memory",
         "synthesize/openmobile-synthesize", "rollout/openmobile-rollout", "export/openmobile-export",
-        "rerun/rerun-failed",
+        "rerun/rerun-failed", "shard/openmobile-shard",
     }  # fmt: skip
     deployed = _deployments(server)
     assert set(deployed) == expected == {s.full_name for s in specs}
     for spec in specs:
         d = deployed[spec.full_name]
         stage = spec.full_name.split("/")[0]
-        assert d["work_pool_name"] == POOL and "openmobile" in d["tags"], d
+        assert d["work_pool_name"] == spec.work_pool and "openmobile" in d["tags"], d
+        assert spec.work_pool == (POOL if stage != "shard" else "openmobile-devices")
         assert f"stage:{stage}" in d["tags"] or stage == "rerun"
         assert d["entrypoint"] == spec.module_entrypoint  # MODULE entrypoint: any host's venv runs it
     nightly = deployed["explore/openmobile-explore"]["schedules"]

@@ -19,10 +19,12 @@ def test_the_shipped_file_has_every_stage_with_stable_names_and_paused_schedules
     assert [s.full_name for s in specs] == [
         "pipeline/openmobile-pipeline", "explore/openmobile-explore", "memory/openmobile-memory",
         "synthesize/openmobile-synthesize", "rollout/openmobile-rollout", "export/openmobile-export",
-        "rerun/rerun-failed",
+        "rerun/rerun-failed", "shard/openmobile-shard",
     ]  # fmt: skip
     for spec in specs:
-        assert spec.work_pool == "openmobile" and "openmobile" in spec.tags
+        # Device shards go to the device hosts' own pool (docs/hosts.md); everything else to the store host's.
+        assert spec.work_pool == ("openmobile-devices" if spec.name == "openmobile-shard" else "openmobile")
+        assert "openmobile" in spec.tags
         assert any(t.startswith("stage:") for t in spec.tags)
         assert set(spec.parameters) <= set(inspect.signature(spec.flow().fn).parameters)
         assert all(not s.active for s in spec.schedules)  # examples ship paused (docs/deployments.md)

@@ -18,7 +18,7 @@ from tests.fakes.prefect_server import base_env, free_port, running_server
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "deploy" / "ui_screenshots.py"
-APPS = ["com.google.android.contacts", "com.google.android.deskclock"]
+APPS = ["com.google.android.contacts", "com.android.settings"]
 RUN = "ui"
 HAS_CHROMIUM = any(shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome", "chrome"))
 
@@ -30,7 +30,7 @@ import openmobile_cli.main  # noqa: F401  (the CLI's environment defaults)
 from flows.pipeline import PipelineParams, StageBudgets, StageSwitches, pipeline_flow
 run, data, apps = sys.argv[1], sys.argv[2], sys.argv[3].split(",")
 config = {"data_dir": data, "devices": {"spec": "sim:2"}, "orchestration": {"retries": 0, "retry_delay": 0},
-          "rollout": {"tasks_per_shard": 1}}
+          "rollout": {"tasks_per_shard": 1, "max_steps": 8}}
 params = PipelineParams(run=run, apps=apps, stages=StageSwitches(analyze=False),
                         budgets=StageBudgets(sessions_per_app=1, steps=4, rollout_limit=1))
 print(json.dumps(sorted(pipeline_flow(params=params, config=config))))

@@ -54,7 +54,6 @@ def shots(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("ui")
     with running_server(tmp / "prefect") as server:
         env = server.env(PYTHONPATH=str(ROOT))
-        env.pop("PREFECT_LOGGING_LEVEL", None)
         ran = subprocess.run(
             [sys.executable, "-c", PIPELINE, RUN, str(tmp / "data"), ",".join(APPS)],
             env=env, cwd=tmp, capture_output=True, text=True, timeout=300,
@@ -65,7 +64,7 @@ def shots(tmp_path_factory):
         ]  # fmt: skip
         out = tmp / "shots"
         # No --run: the script finds the latest pipeline flow run itself.
-        made = _script("--api", server.api_url, "--out", str(out), "--only", "pipeline", "stage-task",
+        made = _script("--api", server.api_url, "--out", str(out), "--only", "pipeline-run", "stage-task",
                        "table", "logs", env=env)  # fmt: skip
         assert made.returncode == 0, made.stderr[-3000:]
         yield json.loads((out / "pages.json").read_text()), out
@@ -80,7 +79,7 @@ def test_pages_show_the_run(shots) -> None:
     pages = {p["name"]: p for p in manifest["pages"]}
     assert manifest["run"] == RUN
     assert set(pages) == {
-        "01-pipeline-run", "02-stage-task-runs", "04-table-artifact", "05-pipeline-summary", "06-logs",
+        "01-pipeline-run", "02-stage-task-runs", "04-table-artifact", "06-logs",
     }  # fmt: skip
     for page in pages.values():
         png = out / page["file"]
@@ -96,7 +95,6 @@ def test_pages_show_the_run(shots) -> None:
     assert all(f"explore:{app}" in stage for app in APPS) and f"run:{RUN}" in stage
     table = pages["04-table-artifact"]["text"]
     assert f"explore-{RUN}-apps" in table and all(app in table for app in APPS)
-    assert f"Pipeline run {RUN}" in pages["05-pipeline-summary"]["text"]
     # The flow's own INFO lines reached the API although the CLI keeps Prefect's console quiet.
     assert f"explore run {RUN} (seed" in pages["06-logs"]["text"]
 

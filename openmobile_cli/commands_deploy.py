@@ -134,5 +134,4 @@ def register(app: typer.Typer) -> None:
         argv += ["--limit", str(slots)]
         console.print(f"device limit {device.name} ({device.limit} slots); exec {' '.join(argv)}")
         sys.stdout.flush()
-        _flow_run_environment()
         os.execv(prefect, argv)

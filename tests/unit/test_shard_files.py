@@ -184,9 +184,7 @@ def test_a_missing_blob_a_changed_table_file_or_a_foreign_table_is_refused(store
     assert sum(_counts(dst).values()) == 0
 
     write_shard_files(src, shared, folder, all_rows(EXPLORE), _header())
-    with pytest.raises(
-        StoreError, match=r"which explore shards do not write \(they write sessions\)"
-    ):
+    with pytest.raises(StoreError, match=r"which explore shards do not write \(they write sessions\)"):
         ingest_shard_files(dst, shared, folder, allowed=("sessions",))
     path = Path(shared.path(f"{folder}/tables/observations.parquet"))
     path.write_bytes(path.read_bytes()[:-10])

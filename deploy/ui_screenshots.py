@@ -48,6 +48,7 @@ class Page:
     expect: tuple[str, ...]  # texts the page must show before it is taken
     title: str  # what the page shows, for the manifest and docs
     height: int = 0  # 0: the viewport's height; otherwise the page is taken this tall (clipped)
+    width: int = 0  # at least this wide (px): a wide table would otherwise scroll and hide columns
 
 
 @dataclass
@@ -199,6 +200,8 @@ def plan_pages(client: httpx.Client, run: str | None) -> tuple[str, list[Page]]:
                 f"/artifacts/artifact/{table['id']}",
                 (table["key"], shards[0].split(":", 1)[1]),
                 f"the table artifact {table['key']}: one row per app",
+                # At 1440 px the table scrolls sideways and hides its last columns (model calls, cost).
+                width=1800,
             )
         )
     if summary:
@@ -279,7 +282,7 @@ class Browser:
         target = self.call("Target.createTarget", url="about:blank")["targetId"]
         self.session = self.call("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
         self.call("Page.enable", session=True)
-        self.viewport(height)
+        self.viewport(width, height)
 
     def _devtools_url(self, deadline: float) -> str:
         assert self.proc.stderr is not None
@@ -306,11 +309,12 @@ class Browser:
                     raise ScreenshotError(f"chromium {method}: {reply['error']}")
                 return reply.get("result", {})
 
-    def viewport(self, height: int) -> None:
+    def viewport(self, width: int, height: int) -> None:
+        self.width = width
         self.call(
             "Emulation.setDeviceMetricsOverride",
             session=True,
-            width=self.width,
+            width=width,
             height=height,
             deviceScaleFactor=1,
             mobile=False,
@@ -426,7 +430,7 @@ def take(
             url = base + page.path
             tall = page.height or height
             started = time.monotonic()
-            b.viewport(tall)
+            b.viewport(max(page.width, width), tall)
             text = b.show(url, page.expect, timeout)
             file = out / f"{page.name}.png"
             b.screenshot(file, tall, timeout)

@@ -79,8 +79,8 @@ def running_server(
     home.mkdir(parents=True, exist_ok=True)
     port = free_port()
     api = f"http://127.0.0.1:{port}/api"
-    env = base_env(home)
-    env.update(
+    server_env = base_env(home)  # its own name: reusing `env` dropped the caller's settings
+    server_env.update(
         {
             "PREFECT_API_DATABASE_CONNECTION_URL": f"sqlite+aiosqlite:///{home / 'prefect.db'}",
             "PREFECT_UI_API_URL": api,
@@ -93,7 +93,7 @@ def running_server(
     with log.open("wb") as out:
         proc = subprocess.Popen(
             [str(BIN / "prefect"), "server", "start", "--host", "127.0.0.1", "--port", str(port)],
-            env=env,
+            env=server_env,
             stdout=out,
             stderr=subprocess.STDOUT,
             start_new_session=True,

@@ -84,7 +84,9 @@ def test_pages_show_the_run(shots) -> None:
     for page in pages.values():
         png = out / page["file"]
         image = Image.open(png).convert("RGB")
-        assert image.size[0] == 1440 and image.size[1] >= 800, page
+        # The table page is taken wider so its last columns (model calls, cost) do not scroll away.
+        width = 1800 if page["name"] == "04-table-artifact" else 1440
+        assert image.size[0] == width and image.size[1] >= 800, page
         # Not a blank or single-colour page: real text and widgets give spread and many colours.
         assert max(ImageStat.Stat(image).stddev) > 20, f"{png} looks blank"
         assert len(image.getcolors(maxcolors=1 << 16) or range(1 << 16)) > 16, f"{png} has too few colours"
@@ -95,6 +97,7 @@ def test_pages_show_the_run(shots) -> None:
     assert all(f"explore:{app}" in stage for app in APPS) and f"run:{RUN}" in stage
     table = pages["04-table-artifact"]["text"]
     assert f"explore-{RUN}-apps" in table and all(app in table for app in APPS)
+    assert "model calls" in table and "cost" in table
     # The flow's own INFO lines reached the API although the CLI keeps Prefect's console quiet.
     assert f"explore run {RUN} (seed" in pages["06-logs"]["text"]
 

@@ -47,9 +47,9 @@ def base_env(home: Path) -> dict[str, str]:
 
 # A scheduler that looks every second and schedules the next runs at once (the defaults: every 60 s).
 SCHEDULER_SETTINGS = {
-    "PREFECT_SERVER_SERVICES_SCHEDULER_LOOP_SECONDS": "1",
-    "PREFECT_SERVER_SERVICES_SCHEDULER_MIN_RUNS": "1",
-    "PREFECT_SERVER_SERVICES_SCHEDULER_MAX_RUNS": "3",
+    # A recently changed deployment gets its scheduled runs within ~2 s (default 5 s). Faster loops
+    # (every service each second) keep SQLite busy enough that the API answers 503 under load.
+    "PREFECT_SERVER_SERVICES_SCHEDULER_RECENT_DEPLOYMENTS_LOOP_SECONDS": "2",
 }
 
 
@@ -180,3 +180,27 @@ def wait_for(predicate, timeout: float, what: str, every: float = 1.0):
             return value
         time.sleep(every)
     raise AssertionError(f"timed out after {timeout:.0f}s waiting for {what}")
+
+
+def _drain_prefect_workers() -> None:
+    """Flush and forget the process's event and log senders: each binds to the API URL current when it
+    was created, so one made under another server would send this process's later runs there."""
+    from prefect.events.worker import EventsWorker
+    from prefect.logging.handlers import APILogWorker
+
+    EventsWorker.drain_all(timeout=20)
+    APILogWorker.drain_all(timeout=20)
+
+
+@contextlib.contextmanager
+def api_of(server: PrefectServer) -> Iterator[None]:
+    """Talk to ``server`` from this (pytest) process — flows run in-process, clients — and afterwards
+    leave the session's own temporary server (``prefect_test_harness``) working as before."""
+    from prefect.settings import PREFECT_API_URL, temporary_settings
+
+    _drain_prefect_workers()
+    try:
+        with temporary_settings({PREFECT_API_URL: server.api_url}):
+            yield
+    finally:
+        _drain_prefect_workers()

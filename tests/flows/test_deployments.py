@@ -24,7 +24,6 @@ from pathlib import Path
 
 import pytest
 import yaml
-from prefect.settings import PREFECT_API_URL, temporary_settings
 
 from flows.deployments import DEFAULT_FILE, load_specs, register, retry_flow_run
 from flows.rerun import plan_rerun
@@ -33,7 +32,7 @@ from openmobile_core.errors import ConfigError, StoreError
 from openmobile_core.store import Store
 from openmobile_core.store.runs import RunRepo
 from tasks.runtime import close_all
-from tests.fakes.prefect_server import SCHEDULER_SETTINGS, running_server, running_worker, wait_for
+from tests.fakes.prefect_server import SCHEDULER_SETTINGS, api_of, running_server, running_worker, wait_for
 
 pytestmark = [pytest.mark.prefect, pytest.mark.slow]
 
@@ -46,11 +45,7 @@ POOL = "openmobile"
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     home = tmp_path_factory.mktemp("prefect")
-    settings = {
-        **SCHEDULER_SETTINGS,
-        "PREFECT_SERVER_SERVICES_SCHEDULER_RECENT_DEPLOYMENTS_LOOP_SECONDS": "1",
-    }
-    with running_server(home, env=settings) as srv:
+    with running_server(home, env=SCHEDULER_SETTINGS) as srv:
         yield srv
 
 
@@ -238,7 +233,7 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
             }
         )
     )
-    with temporary_settings({PREFECT_API_URL: server.api_url}):
+    with api_of(server):
         (sched,) = register(load_specs(sched_file))
     assert sched.full_name == "explore/every-minute" and sched.work_pool == POOL
     sched_id = str(sched.id)
@@ -329,7 +324,7 @@ def test_deploy_schedule_retry_and_rerun_failed(server, host, tmp_path):
 
         mark("(b) retry")
         # (b) the UI's "Retry" of the failed pipeline run — the very call the UI makes: only B3 is left.
-        with temporary_settings({PREFECT_API_URL: server.api_url}):
+        with api_of(server):
             retry_flow_run(p_id)
         retried = _final(server, p_id, after=failed["run_count"])
         assert retried["state_type"] == "COMPLETED", worker_log.read_text()[-4000:]
@@ -358,7 +353,7 @@ def test_model_requests_hold_their_endpoint_limit_on_the_server(server, tmp_path
             seen.append(client.get(f"/v2/concurrency_limits/{name}").json()["active_slots"])
         return scores_reply(request)
 
-    with FakeOpenAIServer(reply) as llm, temporary_settings({PREFECT_API_URL: server.api_url}):
+    with FakeOpenAIServer(reply) as llm, api_of(server):
         models = fake_models(llm.base_url, max_retries=0)
         name = model_limit_name(models.judge.model, models.judge.api_base)
         settings = Settings.model_validate(

@@ -20,7 +20,7 @@ from openmobile_core.store import Store
 from openmobile_core.store.runs import RunRepo
 from openmobile_core.store.shard_files import OUTPUT_TABLES, ingest_shard_files, ingested, stage_family
 from openmobile_core.store.shared import SharedStorage
-from tests.fakes.prefect_server import running_server, running_worker, wait_for
+from tests.fakes.prefect_server import api_of, running_server, running_worker, wait_for
 
 pytestmark = [pytest.mark.prefect, pytest.mark.slow]
 
@@ -57,11 +57,10 @@ def _register(server) -> None:
     from prefect.client.orchestration import get_client
     from prefect.client.schemas.actions import WorkPoolCreate
     from prefect.deployments.runner import EntrypointType
-    from prefect.settings import PREFECT_API_URL, temporary_settings
 
     from flows.shard import shard_flow
 
-    with temporary_settings({PREFECT_API_URL: server.api_url}):
+    with api_of(server):
         # overwrite: a worker that started first created it (`prefect worker start --type process` does).
         with get_client(sync_client=True) as client:
             client.create_work_pool(WorkPoolCreate(name=POOL, type="process"), overwrite=True)
@@ -226,7 +225,6 @@ def test_one_pipeline_on_two_hosts_matches_a_single_host_run(two_hosts):
 def test_a_failed_shard_leaves_its_error_and_its_host_in_the_manifest(two_hosts, tmp_path, monkeypatch):
     """The shard flow on a host whose phone cannot start the app: the flow run fails with the device's
     error, and its manifest (written all the same) says failed, why, whether to retry, and where."""
-    from prefect.settings import PREFECT_API_URL, temporary_settings
 
     from flows.shard import shard_flow
     from openmobile_core.errors import DeviceError
@@ -259,7 +257,7 @@ def test_a_failed_shard_leaves_its_error_and_its_host_in_the_manifest(two_hosts,
         write_shard_files(store, storage, f"{folder}/input", explore_inputs("r2", app, sid), header)
     try:
         with (
-            temporary_settings({PREFECT_API_URL: server.api_url}),
+            api_of(server),
             pytest.raises(DeviceError, match="does not start"),
         ):
             shard_flow(run="r2", stage="explore", name=app, shard_id=sid, folder=folder, params={"sessions": 1},

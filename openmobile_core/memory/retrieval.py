@@ -216,8 +216,12 @@ class Retriever:
         return tuple(RetrievedFunctionality(mem.functionalities[r], s) for r, s in kept)
 
     def _relevance(self, focal: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-        sims = focal @ vectors.T
-        return (sims.max(axis=0) if self.relevance == "max" else sims.mean(axis=0)).astype(np.float64)
+        # A float32 product's last bits depend on the matrix's shape (BLAS kernels), so the indexed
+        # path (a subset of rows) and the brute-force one would disagree on a score: compute in
+        # float64 and keep float32 precision, so a score is the same whichever rows it came with.
+        sims = focal.astype(np.float64) @ vectors.astype(np.float64).T
+        reduced = sims.max(axis=0) if self.relevance == "max" else sims.mean(axis=0)
+        return reduced.astype(np.float32).astype(np.float64)
 
     def _diverse(
         self, rows: np.ndarray, scores: np.ndarray, seed: np.ndarray, k: int

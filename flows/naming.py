@@ -64,9 +64,9 @@ def shard_tags(run: str, stage: str, app: str) -> Iterator[None]:
         yield
 
 
-def tag_flow_run(run: str, stage: str) -> None:
-    """Add the run and stage tags to the current flow run (however it was started: the CLI, a
-    deployment, the pipeline), keeping the tags it has (a deployment's)."""
+def add_flow_run_tags(*wanted: str) -> None:
+    """Add ``wanted`` to the current flow run's tags (however it was started: the CLI, a deployment,
+    the pipeline), keeping the tags it has (a deployment's)."""
     from prefect.client.orchestration import get_client  # the client module is heavy; only flows call this
 
     run_id = flow_run.id
@@ -74,6 +74,10 @@ def tag_flow_run(run: str, stage: str) -> None:
         return
     with get_client(sync_client=True) as client:
         current = client.read_flow_run(run_id).tags or []
-        wanted = [run_tag(run), stage_tag(stage)]
         if not set(wanted) <= set(current):
             client.update_flow_run(run_id, tags=sorted({*current, *wanted}))
+
+
+def tag_flow_run(run: str, stage: str) -> None:
+    """Tag the current flow run with its run and stage."""
+    add_flow_run_tags(run_tag(run), stage_tag(stage))

@@ -18,10 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from prefect import flow, get_run_logger
-from prefect.client.orchestration import get_client
 from prefect.runtime import flow_run
 
 from flows.entry import configure_process, flow_settings
+from flows.naming import add_flow_run_tags
 from openmobile_core.config import Settings
 from openmobile_core.errors import is_transient
 from openmobile_core.store.shard_files import (
@@ -57,16 +57,6 @@ def on_host(parent: Settings, host: Settings, scratch: Path) -> Settings:
     )
 
 
-def _tag_flow_run(tag: str) -> None:
-    """Add ``tag`` to this flow run (the host that ran a shard shows in the UI and its filters)."""
-    run_id = flow_run.id
-    if not run_id:
-        return
-    with get_client(sync_client=True) as client:
-        current = client.read_flow_run(run_id)
-        client.update_flow_run(run_id, tags=sorted({*current.tags, tag}))
-
-
 def shard_run_name(run: str, stage: str, name: str) -> str:
     """``<run>-<stage>-<name>``: what the parent names the flow run of one shard."""
     return f"{run}-{stage}-{name}"
@@ -96,7 +86,7 @@ def shard_flow(
     family = stage_family(stage)
     host = flow_settings(None)
     me = host_name(host)
-    _tag_flow_run(host_tag(me))
+    add_flow_run_tags(host_tag(me))
     attempt = int(folder.rstrip("/").rsplit("/", 1)[-1])
     scratch = Path(host.data_dir).resolve() / "scratch" / f"{shard_id}-{attempt:04d}"
     shutil.rmtree(scratch, ignore_errors=True)  # a fresh store per attempt: its inputs say all it knows

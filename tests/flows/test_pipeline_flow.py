@@ -73,7 +73,8 @@ def test_a_failed_app_lets_the_others_finish_and_fails_the_run_with_a_table(pref
     assert list(failed.summaries["memory"]["done"]) == [GOOD]
     assert list(failed.summaries["synthesize"]["done"]) == [GOOD]
     assert [n.split(":")[0] for n in failed.summaries["rollout"]["done"]] == [GOOD]
-    assert failed.summaries["export"]["trajectories"] >= 0
+    # The export still ran (over the good app's trajectories) and wrote a dataset.
+    assert (data_dir / "export" / "dataset_info.json").is_file()
     store = store_for(data_dir)
     assert {t.app for t in TrajectoryRepo(store).trajectories("p1")} == {GOOD}
     shards = {(s.stage, s.app): s for s in RunRepo(store).shards(run_id="p1")}

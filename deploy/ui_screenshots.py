@@ -31,6 +31,7 @@ from typing import Any
 from urllib.parse import quote
 
 import httpx
+from prefect.client.base import PrefectHttpxSyncClient
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "chrome")
 # Markers of a page still loading in Prefect's UI (skeleton placeholders and spinners).
@@ -414,7 +415,8 @@ def take(
     """Take every page of ``run`` (None: the latest pipeline run) into ``out``, or the pages whose
     name contains one of ``only``; returns the shots and writes ``out/pages.json``."""
     chromium = find_chromium()  # before anything else: the commonest missing piece
-    with httpx.Client(base_url=api, timeout=30) as client:
+    # Prefect's client class retries the 503s a busy SQLite server answers; a bare httpx.Client fails.
+    with PrefectHttpxSyncClient(base_url=api, timeout=30) as client:
         check_server(client, api)
         base = ui_base(client, api)
         run, pages = plan_pages(client, run)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import httpx
+from prefect.client.base import PrefectHttpxSyncClient
 
 BIN = Path(sys.executable).parent
 
@@ -67,7 +68,9 @@ class PrefectServer:
         return env
 
     def client(self) -> httpx.Client:
-        return httpx.Client(base_url=self.api_url, timeout=30)
+        # Prefect's own client class: it retries 429/502/503 with back-off as every Prefect client
+        # does; a busy SQLite server answers 503 and a bare httpx.Client would fail the test on it.
+        return PrefectHttpxSyncClient(base_url=self.api_url, timeout=30)
 
 
 @contextlib.contextmanager

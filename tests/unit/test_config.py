@@ -62,7 +62,8 @@ def test_cli_bad_config_exits_2_naming_the_key(tmp_path: Path):
     cfg.write_text("devices:\n  spec: floppy:3\n")
     result = runner.invoke(app, ["--config", str(cfg), "config", "show"])
     assert result.exit_code == 2
-    assert "devices.spec" in result.output and str(cfg) in result.output
+    unwrapped = "".join(result.output.split())  # rich wraps a long path at the terminal's width
+    assert "devices.spec" in result.output and str(cfg) in unwrapped
 
 
 def test_cli_bad_env_value_exits_2(tmp_path: Path, monkeypatch):

@@ -174,14 +174,15 @@ def test_a_suspect_device_is_health_checked_before_its_next_lease():
 def test_health_reports_and_quarantine_of_a_hung_device():
     class Hung(SimDevice):
         def hierarchy(self) -> str:
-            time.sleep(4)
+            time.sleep(6)  # past the health timeout: hung, not slow
             return super().hierarchy()
 
     def factory(serial: str, index: int) -> SimDevice:
         return (Hung if index == 1 else SimDevice)(serial, seed=index)
 
+    SimDevice("warm", seed=0).screenshot()  # fonts and caches loaded: the healthy device answers at once
     pool = DevicePool("sim:2", config=DevicesConfig(quarantine_after=1), factory=factory)
-    reports = pool.health(timeout=1.5)  # generous for the healthy one on a loaded machine
+    reports = pool.health(timeout=3.0)  # generous for the healthy one on a loaded machine (2 test workers)
     assert [r.healthy for r in reports] == [True, False]
     assert reports[0].screen == (1080, 2400) and reports[0].elements > 0
     assert "no answer" in reports[1].error and reports[1].quarantined

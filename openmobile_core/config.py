@@ -102,6 +102,11 @@ class SimConfig(_Section):
         description="packages that never start (launch fails with a permanent device error): fault "
         "injection for the tests of failed shards",
     )
+    dead_devices: tuple[str, ...] = Field(
+        default=(),
+        description="serials of the pool that never come back (every call disconnects): fault injection "
+        "for the tests of quarantine",
+    )
 
 
 class DevicesConfig(_Section):
@@ -146,6 +151,11 @@ class ExploreConfig(_Section):
     back_weight: float = Field(default=3.0, ge=0)
     long_press_ratio: float = Field(default=0.1, ge=0, le=1)
     apps: str = "all"
+    session_attempts: int = Field(
+        default=3,
+        ge=1,
+        description="plays of a session on transient device faults (it restarts from its seed)",
+    )
 
 
 # The simulated phone's status bar: its top 96 of 2400 rows (sim/theme.py; a test keeps them equal).

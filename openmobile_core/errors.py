@@ -68,6 +68,27 @@ class ScreenNotStableError(DeviceError):
     transient = True
 
 
+class BlankScreenshotError(DeviceError):
+    """The device kept returning a blank (one-colour) screenshot: a capture of no frame."""
+
+    transient = True
+
+
+class SystemDialogError(DeviceError):
+    """A system dialog about the app came up (it crashed or hung): a fault of the device run, not a
+    screen of the app; the session or episode is replayed from its start."""
+
+    transient = True
+
+
+class AppCrashedError(SystemDialogError):
+    """The app crashed: the system's 'keeps stopping' dialog is on screen."""
+
+
+class AppNotRespondingError(SystemDialogError):
+    """The app stopped responding: the system's ANR ('isn't responding') dialog is on screen."""
+
+
 class NoDeviceAvailableError(DeviceError):
     """The pool has no healthy device to lease."""
 

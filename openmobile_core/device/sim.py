@@ -44,6 +44,10 @@ class SimDevice:
     def _op(self, name: str) -> None:
         if self._closed:
             raise DeviceDisconnectedError(f"{self.serial}: device is closed")
+        if self.serial in self.config.dead_devices:
+            raise DeviceDisconnectedError(
+                f"{self.serial}: device is gone (injected: devices.sim.dead_devices)"
+            )
         if self.config.latency:
             time.sleep(LATENCY[name] * self.config.latency_scale)  # simulated latency model
         if self.config.disconnect_rate and self._faults.random() < self.config.disconnect_rate:

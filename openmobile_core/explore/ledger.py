@@ -48,6 +48,10 @@ class ExplorationLedger:
             return True
         return False
 
+    def copy(self) -> ExplorationLedger:
+        """An independent copy: a session plays on one, so a session that dies changes nothing."""
+        return ExplorationLedger(set(self.blacklist), Counter(self.tried))
+
     @classmethod
     def replay(cls, history: Iterable[StepHistory]) -> ExplorationLedger:
         """The ledger after the stored steps, in the order they were taken."""

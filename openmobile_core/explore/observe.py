@@ -7,9 +7,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from openmobile_core.device.base import Device
-from openmobile_core.errors import HierarchyParseError
+from openmobile_core.device.capture import capture
 from openmobile_core.ui.element import UIElement
-from openmobile_core.ui.hierarchy import parse_hierarchy
 
 KEYBOARD_PACKAGES = ("com.google.android.inputmethod.latin",)
 
@@ -46,20 +45,17 @@ class Observation:
         return h.hexdigest()
 
 
-def observe(device: Device, stable_timeout: float, retries: int = 2) -> Observation:
-    """Capture the settled screen. A malformed dump is re-read a few times before it is an error."""
-    last: HierarchyParseError | None = None
-    for _ in range(retries + 1):
-        xml = device.wait_until_stable(timeout=stable_timeout)
-        try:
-            elements = tuple(parse_hierarchy(xml))
-        except HierarchyParseError as exc:
-            last = exc
-            continue
-        shot = device.screenshot()
-        fg = device.foreground()
-        gt = device.ground_truth()
-        return Observation(
-            shot, xml, elements, fg.package, fg.activity, gt.state_id if gt else None, device.screen_size()
-        )
-    raise HierarchyParseError(f"hierarchy stayed malformed after {retries + 1} reads: {last}", transient=True)
+def observe(device: Device, stable_timeout: float) -> Observation:
+    """Capture the settled screen (``device.capture``: bad reads re-read, then a transient error)."""
+    shot = capture(device, stable_timeout)
+    fg = device.foreground()
+    gt = device.ground_truth()
+    return Observation(
+        shot.screenshot,
+        shot.hierarchy,
+        shot.elements,
+        fg.package,
+        fg.activity,
+        gt.state_id if gt else None,
+        device.screen_size(),
+    )

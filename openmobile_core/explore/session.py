@@ -1,4 +1,10 @@
-"""One exploration session: reset, launch, then act/observe/record for N steps; written atomically."""
+"""One exploration session: reset, launch, then act/observe/record for N steps; written atomically.
+
+A session is recorded whole or not at all: a device fault (a lost device, a crash or ANR dialog, a
+hierarchy or screenshot that stays bad) raises a transient error and nothing of the session is kept,
+not even its screenshots (blobs are written only once the walk is complete), so a replay from its
+seed writes exactly what an undisturbed walk would (``explore/shard.py`` replays it).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,7 @@ import random
 from dataclasses import dataclass
 
 from openmobile_core.device.base import Device
+from openmobile_core.device.capture import raise_if_app_dialog
 from openmobile_core.explore.ledger import ExplorationLedger, pseudo_key
 from openmobile_core.explore.moves import Step, TextSource, plan, still_due
 from openmobile_core.explore.observe import Observation, observe
@@ -63,38 +70,26 @@ def run_session(
     *,
     stable_timeout: float = 5.0,
 ) -> tuple[SessionRecord, SessionStats]:
-    """Explore one session and return its rows (nothing is written to the database here; blobs are
-    content-addressed, so a session that dies leaves at most unreferenced blobs)."""
+    """Explore one session and return its rows (nothing is written to the database here, and the
+    screenshots go to ``blobs`` only after the last step: a session that dies leaves nothing)."""
     rng = random.Random(f"explore:{spec.seed}")
     sid = spec.id
     device.reset_app(spec.app, spec.seed)
     device.launch_app(spec.app)
-    obs = observe(device, stable_timeout)
-    observations: list[ObservationRow] = []
+    seen: list[Observation] = []
     transitions: list[TransitionRow] = []
     new_blacklist: dict[str, BlacklistEntry] = {}
 
-    def add_obs(o: Observation) -> str:
-        oid = observation_id(sid, len(observations))
-        sha = blobs.put(o.screenshot, "png")
-        observations.append(
-            ObservationRow(
-                id=oid,
-                run_id=spec.run_id,
-                session_id=sid,
-                app=spec.app,
-                step=len(observations),
-                screenshot_sha=sha,
-                hierarchy=o.hierarchy,
-                package=o.package,
-                activity=o.activity,
-                width=o.size[0],
-                height=o.size[1],
-                gt_state_id=o.gt_state_id,
-            )
-        )
-        return oid
+    def look(where: str) -> Observation:
+        o = observe(device, stable_timeout)
+        raise_if_app_dialog(o.elements, f"{sid} {where}")
+        return o
 
+    def add_obs(o: Observation) -> str:
+        seen.append(o)
+        return observation_id(sid, len(seen) - 1)
+
+    obs = look("start")
     current_id = add_obs(obs)
     changed_count = left_count = 0
     pending: Step | None = None
@@ -107,7 +102,7 @@ def run_session(
             now, pending = pending, None
         move, action = now.move, now.action
         perform(device, action)
-        after = observe(device, stable_timeout)
+        after = look(f"step {step}")
         changed = after.fingerprint() != obs.fingerprint()
         left = after.package != spec.app
         after_id = add_obs(after)
@@ -149,9 +144,26 @@ def run_session(
             left_count += 1
             scrolls = ScrollPositions()
             device.launch_app(spec.app)
-            after = observe(device, stable_timeout)
+            after = look(f"relaunch after step {step}")
             after_id = add_obs(after)
         obs, current_id = after, after_id
+    observations = [
+        ObservationRow(
+            id=observation_id(sid, i),
+            run_id=spec.run_id,
+            session_id=sid,
+            app=spec.app,
+            step=i,
+            screenshot_sha=blobs.put(o.screenshot, "png"),
+            hierarchy=o.hierarchy,
+            package=o.package,
+            activity=o.activity,
+            width=o.size[0],
+            height=o.size[1],
+            gt_state_id=o.gt_state_id,
+        )
+        for i, o in enumerate(seen)
+    ]
     session_row = SessionRow(
         id=sid,
         run_id=spec.run_id,

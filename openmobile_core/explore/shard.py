@@ -1,4 +1,10 @@
-"""An exploration shard: the sessions of one app on one leased device, each written when it completes."""
+"""An exploration shard: the sessions of one app on one leased device, each written when it completes.
+
+A session that hits a transient device fault (a lost device, a crash or ANR dialog, a bad hierarchy
+or a blank screenshot) is replayed from its start, up to ``explore.session_attempts`` plays, on a
+copy of the ledger as it was before the session; the last play's error fails the shard (the
+sessions already written stay, and a rerun plays only the missing ones).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,7 @@ from dataclasses import dataclass
 
 from openmobile_core.config import ExploreConfig
 from openmobile_core.device.base import Device
+from openmobile_core.errors import DeviceError, HierarchyParseError, ImageDecodeError
 from openmobile_core.explore.ledger import ExplorationLedger
 from openmobile_core.explore.moves import TextSource
 from openmobile_core.explore.policy import make_policy
@@ -23,6 +30,7 @@ class ShardResult:
     transitions: int
     blacklisted: int
     left_app: int
+    replays: int = 0  # session plays cut short by a transient device fault and played again
 
 
 def explore_app(
@@ -46,14 +54,24 @@ def explore_app(
     # exactly as an uninterrupted one would.
     ledger = ExplorationLedger.replay(repo.step_history(run_id, app))
     policy = make_policy(cfg)
-    ran = transitions = blacklisted = left = 0
+    ran = transitions = blacklisted = left = replays = 0
     for index in session_indices:
         if index in done:
             continue
         spec = SessionSpec(run_id, app, index, cfg.steps, run_seed, shard_id)
-        record, stats = run_session(
-            device, spec, policy, ledger, text, store.blobs, stable_timeout=stable_timeout
-        )
+        for attempt in range(1, cfg.session_attempts + 1):
+            trial = ledger.copy()
+            try:
+                record, stats = run_session(
+                    device, spec, policy, trial, text, store.blobs, stable_timeout=stable_timeout
+                )
+            except (DeviceError, HierarchyParseError, ImageDecodeError) as exc:
+                if not exc.transient or attempt == cfg.session_attempts:
+                    raise
+                replays += 1
+                continue
+            break
+        ledger = trial
         repo.write_session(record)
         ran += 1
         transitions += len(record.transitions)
@@ -61,4 +79,4 @@ def explore_app(
         left += stats.left_app
         if on_session is not None:
             on_session(index)
-    return ShardResult(app, ran, len(session_indices) - ran, transitions, blacklisted, left)
+    return ShardResult(app, ran, len(session_indices) - ran, transitions, blacklisted, left, replays)

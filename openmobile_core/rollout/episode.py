@@ -2,7 +2,9 @@
 
 An episode is played whole or not at all: a transient device error replays it from its start (a fresh
 controller, the same seeds), up to ``rollout.episode_attempts`` plays, and the last one's error is
-raised (the shard fails and is rerun). A policy reply that never validated ends the episode as a
+raised (the shard fails and is rerun). Device errors include the faults of a capture
+(``device.capture``: a hierarchy or screenshot that stays bad) and the system's crash and ANR dialogs
+about the app, which are the device run's fault, not the policy's. A policy reply that never validated ends the episode as a
 recorded failure (``policy_error``); transient model errors propagate for the task's retry.
 """
 
@@ -14,7 +16,8 @@ from dataclasses import dataclass, replace
 
 from openmobile_core.config import RolloutConfig
 from openmobile_core.device.base import Device
-from openmobile_core.errors import DeviceError, ModelOutputError
+from openmobile_core.device.capture import capture, raise_if_app_dialog
+from openmobile_core.errors import DeviceError, HierarchyParseError, ImageDecodeError, ModelOutputError
 from openmobile_core.rollout.policy import EpisodeTask, Observation, StepView
 from openmobile_core.rollout.recovery import error_recovery_flags
 from openmobile_core.rollout.strategies import Controller, Turn
@@ -53,9 +56,13 @@ class EpisodeOutcome:
 
 
 def observe(device: Device, blobs: BlobStore, index: int, stable_timeout: float) -> Observation:
-    """A stable screen: the stable hierarchy dump, then the screenshot, foreground and ground truth."""
-    xml = device.wait_until_stable(stable_timeout)
-    png = device.screenshot()
+    """A stable screen: the stable, valid hierarchy dump, then a non-blank screenshot (both re-read
+    within a bound, ``device.capture``), the foreground and ground truth. Nothing is stored for a
+    screen that is a crash or ANR dialog (``SystemDialogError``)."""
+    shot = capture(device, stable_timeout)
+    # A crash or ANR dialog: the play is lost to a device fault (played again from its start).
+    raise_if_app_dialog(shot.elements, f"{device.serial} screen {index}")
+    xml, png = shot.hierarchy, shot.screenshot
     package = device.foreground().package
     truth = device.ground_truth()
     sha = blobs.put(png, "png")
@@ -142,7 +149,7 @@ def play_episode(
             outcome = _play_once(
                 device, blobs, task, make_controller, trajectory_id, config, stable_timeout, distance
             )
-        except DeviceError as exc:
+        except (DeviceError, HierarchyParseError, ImageDecodeError) as exc:
             if not exc.transient or attempt == config.episode_attempts:
                 raise
             continue

@@ -12,7 +12,13 @@ import pytest
 
 from openmobile_core.config import RolloutConfig, SimConfig
 from openmobile_core.device.sim import SimDevice
-from openmobile_core.errors import DeviceDisconnectedError, ModelOutputError, ModelServerError
+from openmobile_core.errors import (
+    AppCrashedError,
+    AppNotRespondingError,
+    DeviceDisconnectedError,
+    ModelOutputError,
+    ModelServerError,
+)
 from openmobile_core.rollout.episode import DIALOG_LIMIT, on_system_dialog, play_episode
 from openmobile_core.rollout.policy import EpisodeTask, Proposal, StepView
 from openmobile_core.rollout.strategies import ExpertOnly, LearnerOnly
@@ -118,14 +124,48 @@ def test_step_limit(tmp_path: Path) -> None:
     assert len(out.distances) == 6  # one per screen, the final one included
 
 
-def test_system_dialog_is_left_to_the_policy_but_bounded(tmp_path: Path) -> None:
-    device = SimDevice(config=SimConfig(crash_rate=1.0))
+class UnknownDialogs(SimDevice):
+    """A phone whose system dialogs are not crash/ANR ones (their title reworded)."""
+
+    def hierarchy(self) -> str:
+        return super().hierarchy().replace("keeps stopping", "needs your attention")
+
+
+def test_an_unknown_system_dialog_is_left_to_the_policy_but_bounded(tmp_path: Path) -> None:
+    device = UnknownDialogs(config=SimConfig(crash_rate=1.0))
     # Open Settings (it crashes at once), then tap beside the dialog's buttons.
     policy = Scripted([px(135, 565)] + [Action.wait(1 + i / 10) for i in range(20)])
     out = run(device, tmp_path, policy)
     assert out.end_reason == "left_app_dialog"
     assert on_system_dialog(out.final)
     assert len(out.steps) == 1 + DIALOG_LIMIT
+
+
+@pytest.mark.parametrize(
+    ("faults", "error"),
+    [(SimConfig(crash_rate=1.0), AppCrashedError), (SimConfig(anr_rate=1.0), AppNotRespondingError)],
+)
+def test_crash_and_anr_dialogs_replay_the_episode_then_fail_typed(tmp_path: Path, faults, error) -> None:
+    plays: list[Scripted] = []
+
+    def controller():
+        plays.append(Scripted([px(135, 565), Action.terminate("success")]))
+        return ExpertOnly(plays[-1])
+
+    blobs = BlobStore(tmp_path / "blobs")
+    with pytest.raises(error) as caught:
+        play_episode(
+            SimDevice(config=faults),
+            blobs,
+            task(),
+            controller,
+            trajectory_id="traj-1",
+            config=RolloutConfig(episode_attempts=2),
+            stable_timeout=1.0,
+        )
+    assert caught.value.transient and len(plays) == 2  # every play met the dialog: replayed, then raised
+    # The dialog screen itself was never stored (only the home screen each play started from).
+    assert len(list((tmp_path / "blobs").rglob("*.png"))) == 1
 
 
 def test_answer_ends_the_episode_with_the_answer(tmp_path: Path) -> None:

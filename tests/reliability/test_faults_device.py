@@ -7,6 +7,7 @@ after ``rerun --failed`` the data dir equals a fault-free run's with the same se
 
 from __future__ import annotations
 
+import random
 import shutil
 from pathlib import Path
 from typing import Any
@@ -15,7 +16,14 @@ import pytest
 
 from flows.sharding import ShardsFailed
 from openmobile_core.config import Settings
+from openmobile_core.llm.offline.recipes import RecipeCtx, goal_of, recipes_for
+from openmobile_core.sim.apps import all_apps
+from openmobile_core.sim.phone import Phone
+from openmobile_core.store.records.producer import Producer
+from openmobile_core.store.records.tasks import TaskRecord
 from openmobile_core.store.runs import RunRepo
+from openmobile_core.store.tasks import TaskRepo, task_id
+from openmobile_core.synthesis.goals import validate_goal
 from tasks.runtime import close_all, pool_for, store_for
 from tests.reliability.datadiff import diff_data_dirs
 
@@ -24,7 +32,8 @@ pytestmark = [pytest.mark.prefect, pytest.mark.slow]
 RUN, SEED = "faults", 11
 APP = "com.google.android.contacts"
 SESSIONS, STEPS = 2, 6
-ROLLOUT_TASKS = 2
+ROLLOUT_APP, ROLLOUT_TASKS = "com.android.settings", 2
+PLANTER = Producer("offline", "offline:recipes", "task_synthesis", "1")
 
 # Each device fault as its knobs (devices.sim.*) and the error class its shard records when its
 # replays run out. Rates are per device call (disconnect) or per input (crash, ANR) or per read.
@@ -36,12 +45,12 @@ FAULTS: dict[str, tuple[dict[str, Any], str]] = {
     "blank_screenshot": ({"blank_screenshot_rate": 0.5}, "BlankScreenshotError"),
 }
 # The default run's seeded subset (the rest with --exhaustive): every fault once, in one stage or
-# the other, and the quarantine cell in both.
+# the other (rollout cells cost ~4× an explore cell), and the quarantine cell of explore.
 DEFAULT = {
     ("explore", "disconnect"),
     ("explore", "crash"),
+    ("explore", "anr"),
     ("explore", "bad_hierarchy"),
-    ("rollout", "anr"),
     ("rollout", "blank_screenshot"),
 }
 
@@ -54,7 +63,7 @@ def _config(data_dir: Path, *, sim: dict[str, Any] | None = None, **sections: An
         # No task retries: what a fault leaves is the shard's own replays, then a failed shard.
         "orchestration": {"retries": 0, "retry_delay": 0},
         "explore": {"session_attempts": 2},
-        "rollout": {"tasks_per_shard": 1, "planner_budget": 300, "max_steps": 12, "episode_attempts": 2},
+        "rollout": {"tasks_per_shard": 1, "planner_budget": 1000, "max_steps": 12, "episode_attempts": 2},
     }
     for key, value in sections.items():
         base[key] = {**base.get(key, {}), **value}
@@ -111,16 +120,55 @@ def explored(prefect_server, tmp_path_factory) -> Path:
     return data_dir
 
 
-@pytest.fixture(scope="module")
-def synthesized(explored, tmp_path_factory) -> Path:
-    """Memory and tasks built on the clean exploration: the input of every rollout run."""
-    from flows.memory import memory_flow
-    from flows.synthesize import synthesize_flow
+def plant_tasks(data_dir: Path, app: str = ROLLOUT_APP, count: int = ROLLOUT_TASKS) -> list[str]:
+    """Accepted tasks of ``app`` composed by the offline recipes, as the synthesis stage would write
+    them (goals validated on each task's initial phone): rollout's input without running explore,
+    memory and synthesis first (the faults of those stages are other cells)."""
+    store = store_for(data_dir)
+    RunRepo(store).ensure_run(RUN, _config(data_dir), SEED)
+    label = {a.package: a.label for a in all_apps()}[app]
+    tasks: list[TaskRecord] = []
+    for i, recipe in enumerate(recipes_for(app)):
+        if len(tasks) == count:
+            break
+        seed = i % 3
+        phone = Phone(seed=seed)
+        draft = recipe.compose(
+            RecipeCtx(app, label, phone.app_state(app), phone.now().date(), random.Random(seed))
+        )
+        if draft is None:
+            continue
+        goal = validate_goal(goal_of(app, draft), app=app, seed=seed, phone=phone)
+        if goal.status != "valid":
+            continue
+        source = f"planted-{app}"
+        tasks.append(
+            TaskRecord(
+                id=task_id(RUN, "memory", source, len(tasks)),
+                run_id=RUN,
+                app=app,
+                strategy="memory",
+                source_screen_id=source,
+                index=len(tasks),
+                instruction=draft.task,
+                reasoning=draft.reasoning,
+                goal=goal,
+                seed=seed,
+                producer=PLANTER,
+                status="accepted",
+                source_id=source,
+            )
+        )
+    TaskRepo(store).write_source(RUN, app, "memory", f"planted-{app}", tasks, PLANTER)
+    assert len(tasks) == count
+    return [t.id for t in tasks]
 
-    data_dir = _copy(explored, tmp_path_factory.mktemp("synth") / "data")
-    config = _config(data_dir)
-    assert not memory_flow(run=RUN, config=config)["failed"]
-    assert not synthesize_flow(run=RUN, config=config)["failed"]
+
+@pytest.fixture(scope="module")
+def synthesized(prefect_server, tmp_path_factory) -> Path:
+    """A run with accepted tasks (planted): the input of every rollout run."""
+    data_dir = tmp_path_factory.mktemp("synth") / "data"
+    plant_tasks(data_dir)
     close_all()
     return data_dir
 
@@ -165,6 +213,10 @@ def test_fault_is_recorded_and_rerun_gives_the_clean_rows(stage, fault, request,
     assert failed or replays, f"the {fault} fault never fired: raise its rate ({knobs})"
     if not failed:  # every fault absorbed by replays: the faulty run alone has the clean rows
         _assert_same(clean, data_dir)
+    # The figures of docs/reliability/faults-device.md (`pytest -s` shows them).
+    print(
+        f"\nCELL {stage}/{fault} {knobs}: {len(failed)}/{len(shards)} shard(s) failed {error}, {replays} replay(s)"
+    )
     # Nothing half-written: every transition and step belongs to a whole session / trajectory.
     _assert_no_orphan_rows(data_dir)
     close_all()
@@ -200,9 +252,7 @@ def _assert_no_orphan_rows(data_dir: Path) -> None:
         assert cur.execute(sql).fetchone()[0] == 0, sql
 
 
-@pytest.mark.parametrize(
-    "stage", ["explore", pytest.param("rollout", marks=pytest.mark.exhaustive)]
-)
+@pytest.mark.parametrize("stage", ["explore", pytest.param("rollout", marks=pytest.mark.exhaustive)])
 def test_a_device_that_never_comes_back_is_quarantined_and_its_shard_moves(stage, request, tmp_path) -> None:
     """sim-0 of a two-device pool never answers: its shard fails with the disconnect, the device is
     quarantined, and the rerun (same pool, same process) runs the shard on sim-1 to the clean rows."""

@@ -44,10 +44,11 @@ FAULTS: dict[str, tuple[dict[str, Any], str]] = {
     "bad_hierarchy": ({"bad_hierarchy_rate": 0.7}, "HierarchyParseError"),
     "blank_screenshot": ({"blank_screenshot_rate": 0.5}, "BlankScreenshotError"),
 }
-# The default run's seeded subset (the rest with --exhaustive): every fault once, in one stage or
-# the other (rollout cells cost ~4× an explore cell), and the quarantine cell of explore.
+# The default run's seeded subset (the rest with --exhaustive): every fault but the disconnect once,
+# in one stage or the other (a rollout cell costs ~2× an explore cell), and the quarantine cell of
+# explore (a disconnect). Disconnects and their rerun are in the default run already:
+# tests/flows/test_explore_flow.py and test_rollout_flow.py.
 DEFAULT = {
-    ("explore", "disconnect"),
     ("explore", "crash"),
     ("explore", "anr"),
     ("explore", "bad_hierarchy"),
@@ -215,7 +216,7 @@ def test_fault_is_recorded_and_rerun_gives_the_clean_rows(stage, fault, request,
         _assert_same(clean, data_dir)
     # The figures of docs/reliability/faults-device.md (`pytest -s` shows them).
     print(
-        f"\nCELL {stage}/{fault} {knobs}: {len(failed)}/{len(shards)} shard(s) failed {error}, {replays} replay(s)"
+        f"\nCELL {stage}/{fault} {knobs}: {len(failed)}/{len(shards)} shard(s) failed {error}, {replays} replay(s) in the plays that completed"
     )
     # Nothing half-written: every transition and step belongs to a whole session / trajectory.
     _assert_no_orphan_rows(data_dir)

@@ -145,7 +145,7 @@ def memory_show(
     from openmobile_core.memory.stage import screen_context
 
     settings = ctx_of(ctx).settings()
-    c = screen_context(run_store(settings), screen_id, settings.memory)
+    c = screen_context(run_store(settings, must_exist=True), screen_id, settings.memory)
 
     def producer(p) -> dict | None:
         if p is None:

@@ -209,7 +209,7 @@ def trajectories_show(
     """One trajectory whole: its outcome, then every step (actor, action, monitor verdict and reason,
     intervention, error recovery, distance to the goal)."""
     settings = ctx_of(ctx).settings()
-    repo = TrajectoryRepo(run_store(settings))
+    repo = TrajectoryRepo(run_store(settings, must_exist=True))
     t = repo.trajectory(trajectory_id)
     if t is None:
         raise fail(f"no trajectory {trajectory_id!r} in {settings.data_dir}", 2)

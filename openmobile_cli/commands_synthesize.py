@@ -202,7 +202,7 @@ def tasks_show(
     from openmobile_core.store.memory import MemoryRepo
 
     settings = ctx_of(ctx).settings()
-    store = run_store(settings)
+    store = run_store(settings, must_exist=True)
     task = TaskRepo(store).task(task_id)
     if task is None:
         raise fail(f"no task {task_id!r} in {settings.data_dir}", 2)

@@ -65,21 +65,39 @@ def ctx_of(ctx: typer.Context) -> AppContext:
 
 @contextmanager
 def open_store(ctx: typer.Context) -> Iterator[Store]:
-    """The store of the effective settings' data directory, open for the ``with`` block."""
-    with Store(ctx_of(ctx).settings().data_dir) as store:
+    """The store of the effective settings' data directory, open for the ``with`` block; a data dir
+    without a database is an error (exit 2), never created: the commands that use this only read."""
+    settings = ctx_of(ctx).settings()
+    require_data(settings)
+    with Store(settings.data_dir) as store:
         yield store
 
 
-def run_store(settings: Settings):
-    """The shared store of ``settings``' data directory (the one the flows write)."""
+def require_data(settings: Settings) -> None:
+    """Exit 2 with a message when ``settings.data_dir`` holds no database (a read-only command must not
+    create one: a mistyped --data-dir would otherwise leave an empty data dir behind)."""
+    if not settings.db_path.is_file():
+        raise fail(
+            f"no openmobile data in {settings.data_dir} ({settings.db_path.name} does not exist); check "
+            "--data-dir or data_dir in the config, or create it with `openmobile explore`/`openmobile run`",
+            2,
+        )
+
+
+def run_store(settings: Settings, *, must_exist: bool = False):
+    """The shared store of ``settings``' data directory (the one the flows write); ``must_exist``: exit 2
+    instead of creating a missing one (read-only commands)."""
     from tasks.runtime import store_for  # imported late: the CLI starts without the flow machinery
 
+    if must_exist:
+        require_data(settings)
     return store_for(settings.data_dir)
 
 
 def require_run(settings: Settings, run: str | None) -> str:
-    """``run``, or the latest run when None; exit 2 with a message when there is no such run."""
-    runs = RunRepo(run_store(settings))
+    """``run``, or the latest run when None; exit 2 with a message when there is no such run (or no
+    data dir at all: nothing is created)."""
+    runs = RunRepo(run_store(settings, must_exist=True))
     run = run or runs.latest_run()
     if run is None or runs.get_run(run) is None:
         err_console.print(f"[red]error:[/red] no run {run!r} in {settings.data_dir}; explore it first")

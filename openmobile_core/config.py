@@ -9,6 +9,7 @@ environment; the core receives the frozen result and never reads ``os.environ``.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
@@ -32,6 +33,37 @@ ROLES: tuple[str, ...] = (
     "decomposer",
 )
 OFFLINE = "offline"
+
+# Names that become file names, shard ids, Prefect tags and adb shell arguments: one rule each, checked
+# by the CLI and by every flow entry alike (a flow run can be started from the UI with any parameters).
+_RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+_PACKAGE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*(\.[A-Za-z0-9_]+)+$")
+MAX_PACKAGE_NAME = 255  # Android's own limit on a package name
+
+
+def check_run_name(name: object) -> str:
+    """``name`` if it is a valid run name (letters, digits, ``_ - .``, max 64, not starting with a
+    punctuation mark: never a path, a shell word or an empty string); ``ConfigError`` otherwise."""
+    if not isinstance(name, str) or not _RUN_NAME.match(name):
+        raise ConfigError(f"bad run name {_shown(name)}: use letters, digits, '_', '-', '.' (max 64)")
+    return name
+
+
+def check_package(name: object) -> str:
+    """``name`` if it is an Android package name (``com.example.app``: dot-separated identifiers, max
+    255); ``ConfigError`` otherwise (a path such as ``../x``, a shell word such as ``a;rm``, empty)."""
+    if not isinstance(name, str) or len(name) > MAX_PACKAGE_NAME or not _PACKAGE_NAME.match(name):
+        raise ConfigError(
+            f"bad package name {_shown(name)}: expected an Android package such as com.example.app "
+            f"(letters, digits and '_' in dot-separated parts, max {MAX_PACKAGE_NAME})"
+        )
+    return name
+
+
+def _shown(value: object) -> str:
+    """A bad name as an error shows it: quoted, cut after 80 characters."""
+    text = repr(value)
+    return text if len(text) <= 82 else f"{text[:80]}…' ({len(str(value))} characters)"
 
 
 class _Section(BaseModel):
@@ -102,6 +134,12 @@ class SimConfig(_Section):
         description="packages that never start (launch fails with a permanent device error): fault "
         "injection for the tests of failed shards",
     )
+    hierarchy_padding: int = Field(
+        default=0,
+        ge=0,
+        description="bytes of padding added to every hierarchy dump inside the app (fault injection: "
+        "an app whose accessibility tree is huge)",
+    )
 
 
 class DevicesConfig(_Section):
@@ -124,6 +162,12 @@ class DevicesConfig(_Section):
         "a package without one is labelled by its name",
     )
     emulator_snapshot: str = Field(default="openmobile", description="snapshot for reset=emulator_snapshot")
+    max_hierarchy_bytes: int = Field(
+        default=10_000_000,
+        ge=10_000,
+        description="a hierarchy dump larger than this (UTF-8 bytes) is refused with a permanent error "
+        "(HierarchyTooLargeError) before it is parsed: real screens dump well under 1 MB",
+    )
     sim: SimConfig = SimConfig()
 
     @field_validator("spec")

@@ -38,8 +38,19 @@ class BlobNotFoundError(StoreError):
     """A blob referenced by a row is missing from the blob folder."""
 
 
+class BlobWriteError(StoreError):
+    """A blob could not be written (disk full, read-only or gone); nothing of it was left behind.
+
+    Permanent: retrying on the same full disk does not help. Free space, then ``openmobile rerun
+    --failed`` redoes the shard."""
+
+
 class HierarchyParseError(OpenMobileError):
     """An accessibility hierarchy dump could not be parsed."""
+
+
+class HierarchyTooLargeError(HierarchyParseError):
+    """A hierarchy dump is larger than ``devices.max_hierarchy_bytes``: refused unparsed, never retried."""
 
 
 class ActionError(OpenMobileError):

@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
-from openmobile_core.config import DevicesConfig
+from openmobile_core.config import DevicesConfig, check_package
 from openmobile_core.device.base import Device
 from openmobile_core.errors import (
     ConfigError,
@@ -87,8 +87,10 @@ def app_labels(spec: str, config: DevicesConfig, wanted: str | Sequence[str] = "
     package otherwise: only the device knows what is installed), a package without a label named by
     itself."""
     kind = parse_spec(spec).kind
-    known = _sim_labels() if kind == "sim" else dict(config.app_labels)
     packages = _wanted(wanted)
+    for package in packages or ():
+        check_package(package)  # before anything names a shard, a file or an adb argument after it
+    known = _sim_labels() if kind == "sim" else dict(config.app_labels)
     if packages is None:
         if not known:
             raise ConfigError(
@@ -221,7 +223,12 @@ class DevicePool:
             from openmobile_core.device.sim import SimDevice
             from openmobile_core.sim.seeds import derive_seed
 
-            return SimDevice(serial, seed=derive_seed(self.seed, index), config=self.config.sim)
+            return SimDevice(
+                serial,
+                seed=derive_seed(self.seed, index),
+                config=self.config.sim,
+                max_hierarchy_bytes=self.config.max_hierarchy_bytes,
+            )
         from openmobile_core.device.u2 import U2Device
 
         return U2Device(serial, config=self.config)

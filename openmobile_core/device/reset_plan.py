@@ -15,11 +15,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from openmobile_core import config
 from openmobile_core.errors import ConfigError
 
 SNAPSHOT_ROOT = "/data/local/tmp/openmobile_snapshots"
 METHODS = ("snapshot", "app_data", "pm_clear", "emulator_snapshot")
-_PACKAGE_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*(\.[A-Za-z0-9_]+)+$")
 _SNAPSHOT_NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -37,10 +37,7 @@ class Step:
     probe: bool = False
 
 
-def check_package(package: str) -> str:
-    if not _PACKAGE_RE.match(package):
-        raise ConfigError(f"not an Android package name: {package!r}")
-    return package
+check_package = config.check_package  # the one rule, also applied by the CLI and the flows
 
 
 def app_data_path(package: str) -> str:

@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-import pickle
+import itertools
 import random
 import time
 
-from openmobile_core.config import SimConfig
+from openmobile_core.config import DevicesConfig, SimConfig
 from openmobile_core.device.base import ForegroundApp, GroundTruth, Key
 from openmobile_core.device.stability import wait_until_stable
 from openmobile_core.errors import DeviceDisconnectedError, DeviceError
 from openmobile_core.sim import theme as T
 from openmobile_core.sim.phone import LAUNCHER, SYSTEM, Phone
 from openmobile_core.sim.render import blank_png
+from openmobile_core.ui.hierarchy import checked_hierarchy
 
 # Seconds per operation on a real emulator over adb, roughly; scaled by SimConfig.latency_scale.
 LATENCY = {
@@ -32,13 +33,24 @@ LATENCY = {
 class SimDevice:
     """An independent simulated phone; each instance has its own state, seed and fault stream."""
 
-    def __init__(self, serial: str = "sim-0", seed: int = 0, config: SimConfig | None = None) -> None:
+    def __init__(
+        self,
+        serial: str = "sim-0",
+        seed: int = 0,
+        config: SimConfig | None = None,
+        max_hierarchy_bytes: int = DevicesConfig().max_hierarchy_bytes,
+    ) -> None:
         self.serial = serial
+        self.max_hierarchy_bytes = max_hierarchy_bytes
         self.seed = seed
         self.config = config or SimConfig()
         self.phone = Phone(seed=seed)
         self._faults = random.Random(f"faults:{seed}:{serial}")
         self._closed = False
+        # Snapshots stay in this process: the token is a name for a saved state, never the state's
+        # bytes, so restoring never deserialises anything a caller (or a store) handed back.
+        self._snapshots: dict[bytes, tuple[bytes, tuple]] = {}
+        self._snapshot_ids = itertools.count(1)
 
     # plumbing --------------------------------------------------------------------------------------
     def _op(self, name: str) -> None:
@@ -70,10 +82,14 @@ class SimDevice:
 
     def hierarchy(self) -> str:
         self._op("hierarchy")
+        xml = self.phone.hierarchy()
         if self.config.bad_hierarchy_rate and self._faults.random() < self.config.bad_hierarchy_rate:
-            xml = self.phone.hierarchy()
             return "" if self._faults.random() < 0.5 else xml[: len(xml) // 2]
-        return self.phone.hierarchy()
+        if self.config.hierarchy_padding and self.phone.foreground_package() not in (LAUNCHER, SYSTEM):
+            # Injected: an app whose tree is huge (a list of thousands of rows, say), as one long attribute.
+            pad = f'<node index="0" text="" content-desc="{"x" * self.config.hierarchy_padding}" '
+            xml = xml.replace("</hierarchy>", pad + 'bounds="[0,0][1,1]" /></hierarchy>', 1)
+        return checked_hierarchy(xml, self.max_hierarchy_bytes, self.serial)
 
     def tap(self, x: int, y: int) -> None:
         self._op("tap")
@@ -122,10 +138,19 @@ class SimDevice:
         return wait_until_stable(self.hierarchy, timeout=timeout, poll=0.0)
 
     def snapshot(self) -> bytes:
-        return pickle.dumps((self.phone.snapshot(), self._faults.getstate()))
+        """An opaque in-memory token (``sim-snapshot:<serial>:<n>``) naming the phone's and the fault
+        stream's state, valid for this device object only."""
+        token = f"sim-snapshot:{self.serial}:{next(self._snapshot_ids)}".encode()
+        self._snapshots[token] = (self.phone.snapshot(), self._faults.getstate())
+        return token
 
     def restore(self, token: bytes) -> None:
-        phone_state, fault_state = pickle.loads(token)
+        saved = self._snapshots.get(token)
+        if saved is None:
+            raise DeviceError(
+                f"{self.serial}: unknown snapshot token {token[:80]!r} (not taken on this device)"
+            )
+        phone_state, fault_state = saved
         self.phone.restore(phone_state)
         self._faults.setstate(fault_state)
 

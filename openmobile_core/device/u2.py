@@ -32,7 +32,9 @@ from openmobile_core.device import reset_plan
 from openmobile_core.device.base import ForegroundApp, Key
 from openmobile_core.device.guard import CallGuard
 from openmobile_core.device.stability import wait_until_stable
-from openmobile_core.errors import DeviceDisconnectedError, DeviceError, DeviceTimeoutError
+from openmobile_core.errors import DeviceDisconnectedError, DeviceError, DeviceTimeoutError, ImageDecodeError
+from openmobile_core.ui.hierarchy import checked_hierarchy
+from openmobile_core.ui.png import check_png
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")
@@ -234,10 +236,15 @@ class U2Device:
             raise DeviceError(
                 f"{self.serial}: screencap returned no PNG ({bytes(png[:40])!r})", transient=True
             )
+        try:
+            check_png(png, f"{self.serial}: screencap output")
+        except ImageDecodeError as exc:  # a cut-off transfer: reading the screen again may succeed
+            raise DeviceError(str(exc), transient=True) from None
         return png
 
     def hierarchy(self) -> str:
-        return self._call("hierarchy", self._d.dump_hierarchy)
+        xml = self._call("hierarchy", self._d.dump_hierarchy)
+        return checked_hierarchy(xml, self.config.max_hierarchy_bytes, self.serial)
 
     def tap(self, x: int, y: int) -> None:
         self._call("tap", lambda: self._d.jsonrpc.click(_px(x), _px(y), http_timeout=self.timeout))

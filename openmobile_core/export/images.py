@@ -3,14 +3,9 @@ file system allows (else copied), named by content so a re-export writes the sam
 
 from __future__ import annotations
 
-import errno
-import os
 from pathlib import Path
 
-from openmobile_core.errors import BlobNotFoundError
 from openmobile_core.store.blobs import BlobStore
-
-_CROSS_DEVICE = {errno.EXDEV, errno.EPERM, errno.EMLINK, errno.ENOTSUP}
 
 
 class ImageSink:
@@ -42,22 +37,11 @@ class ImageSink:
         return rel
 
     def place(self, sha: str, target: Path) -> None:
-        """Put blob ``sha`` at ``target`` (any name: the official format wants its own)."""
-        source = self.blobs.path(sha)
-        if not source.is_file():
-            raise BlobNotFoundError(f"screenshot blob {sha}.png is missing from {self.blobs.root}")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        size = source.stat().st_size
+        """Put blob ``sha`` at ``target`` (any name: the official format wants its own), verified first:
+        a blob whose bytes were changed on disk fails here (``BlobCorruptError``), never exported."""
+        size, linked = self.blobs.place(sha, target, link=self.link)
         self.files += 1
         self.image_bytes += size
-        if self.link:
-            try:
-                os.link(source, target)
-                self.linked += 1
-                self.linked_bytes += size
-                return
-            except OSError as exc:
-                if exc.errno not in _CROSS_DEVICE:
-                    raise
-        # A copy is verified: a blob whose bytes no longer hash to its name fails here, loudly.
-        target.write_bytes(self.blobs.get(sha))
+        if linked:
+            self.linked += 1
+            self.linked_bytes += size

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import re
 import threading
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -11,6 +12,7 @@ from typing import Any
 
 import duckdb
 
+from openmobile_core import __version__
 from openmobile_core.errors import StoreError
 from openmobile_core.store.blobs import BlobStore
 from openmobile_core.store.schema import LATEST_VERSION, MIGRATIONS
@@ -19,24 +21,30 @@ DB_FILENAME = "openmobile.duckdb"
 
 
 class Store:
-    """One process owns one read-write connection; threads share it through their own cursors."""
+    """One process owns one read-write connection; threads share it through their own cursors.
 
-    def __init__(self, data_dir: Path) -> None:
+    ``create=False`` (the read-only commands: status, report, …) refuses a data dir without a database
+    instead of creating one. ``blobs`` replaces the blob store (a fault-injecting subclass in the tests).
+    """
+
+    def __init__(self, data_dir: Path, *, create: bool = True, blobs: BlobStore | None = None) -> None:
         self.data_dir = Path(data_dir)
-        self.data_dir.mkdir(parents=True, exist_ok=True)
         self.path = self.data_dir / DB_FILENAME
-        try:
-            self._conn = duckdb.connect(str(self.path))
-        except duckdb.IOException as exc:
+        if not create and not self.path.is_file():
             raise StoreError(
-                f"cannot open {self.path}: {exc}. DuckDB allows one read-write process per file; "
-                "is another openmobile process using this data dir?",
-                transient=True,
-            ) from None
+                f"no openmobile data in {self.data_dir} ({DB_FILENAME} does not exist); check --data-dir "
+                "or data_dir in the config, or create it with `openmobile explore`/`openmobile run`"
+            )
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+        self._conn = _connect(self.path)
         self._local = threading.local()
         self._write_lock = threading.RLock()
-        self.blobs = BlobStore(self.data_dir / "blobs")
-        self._migrate()
+        self.blobs = blobs if blobs is not None else BlobStore(self.data_dir / "blobs")
+        try:
+            self._migrate()
+        except BaseException:
+            self.close()
+            raise
 
     # connection plumbing ------------------------------------------------------------------------
     def cursor(self) -> duckdb.DuckDBPyConnection:
@@ -93,8 +101,9 @@ class Store:
         current = row[0] or 0
         if current > LATEST_VERSION:
             raise StoreError(
-                f"{self.path} has schema version {current}, newer than this code ({LATEST_VERSION}); "
-                "upgrade openmobile-factory"
+                f"{self.path} has schema version {current}, newer than this code ({LATEST_VERSION}): it was "
+                f"written by a newer openmobile-factory (this is {__version__}); upgrade openmobile-factory "
+                "to use this data dir. The file was not changed."
             )
         for version, description, statements in MIGRATIONS:
             if version <= current:
@@ -171,6 +180,31 @@ class Store:
             else:
                 out[table] = self.count(table)
         return out
+
+
+_LOCK_HOLDER = re.compile(r"Conflicting lock is held in (?P<program>.*?) \(PID (?P<pid>\d+)\)")
+
+
+def _connect(path: Path) -> duckdb.DuckDBPyConnection:
+    """The read-write connection, or a ``StoreError`` that says why not: which process holds the file
+    (DuckDB's lock error names its PID), or that the file is not a DuckDB database."""
+    try:
+        return duckdb.connect(str(path))
+    except duckdb.Error as exc:
+        text = str(exc)
+        holder = _LOCK_HOLDER.search(text)
+        if holder is not None:
+            raise StoreError(
+                f"{path} is in use by pid {holder['pid']} ({holder['program']}): DuckDB allows one read-write "
+                "process per file. Wait for that process to finish (or stop it), or use another --data-dir.",
+                transient=True,
+            ) from None
+        if "lock" in text.lower():
+            raise StoreError(
+                f"{path} is in use by another process ({text}): DuckDB allows one read-write process per file",
+                transient=True,
+            ) from None
+        raise StoreError(f"cannot open {path}: {text}") from None
 
 
 def _encode(value: Any) -> Any:

@@ -3,18 +3,17 @@
 from __future__ import annotations
 
 import json
-import re
 from dataclasses import dataclass
 from datetime import datetime
 from typing import Any, Literal
 
 from openmobile_core import __version__
+from openmobile_core.config import check_run_name
 from openmobile_core.errors import StoreError
 from openmobile_core.store.db import Store
 from openmobile_core.store.ids import stable_id
 
 ShardStatus = Literal["pending", "running", "done", "failed"]
-_RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,10 +36,7 @@ def shard_id(run_id: str, stage: str, app: str, slice_: str = "") -> str:
     return stable_id("shard", run_id, stage, app, slice_)
 
 
-def validate_run_name(name: str) -> str:
-    if not _RUN_NAME.match(name):
-        raise StoreError(f"bad run name {name!r}: use letters, digits, '_', '-', '.' (max 64)")
-    return name
+validate_run_name = check_run_name  # the one rule (openmobile_core.config), for the CLI and every flow
 
 
 class RunRepo:

@@ -1,4 +1,10 @@
-"""Parse uiautomator2 ``dump_hierarchy()`` XML into ``UIElement`` records, failing with a typed error."""
+"""Parse uiautomator2 ``dump_hierarchy()`` XML into ``UIElement`` records, failing with a typed error;
+and the checks every device applies to a dump it reads (size bound, text that can be stored).
+
+Text: any Unicode, right-to-left scripts included, is kept as is. A dump read as ``str`` that holds
+code points UTF-8 cannot encode (lone UTF-16 surrogates, as a Java string with a broken pair gives) has
+each replaced by U+FFFD (``clean_hierarchy``), so the dump can be stored and exported; a dump given as
+``bytes`` that is not valid UTF-8 is malformed (``HierarchyParseError``)."""
 
 from __future__ import annotations
 
@@ -6,7 +12,7 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 
-from openmobile_core.errors import HierarchyParseError
+from openmobile_core.errors import HierarchyParseError, HierarchyTooLargeError
 from openmobile_core.ui.element import Bounds, UIElement
 
 _BOUNDS_RE = re.compile(r"^\[(-?\d+),(-?\d+)\]\[(-?\d+),(-?\d+)\]$")
@@ -36,10 +42,38 @@ def _flag(node: ET.Element, name: str) -> bool:
     return node.get(name, "false") == "true"
 
 
-def parse_hierarchy(xml: str) -> list[UIElement]:
-    """Every ``<node>`` in document order. Malformed or empty XML raises ``HierarchyParseError``."""
+def clean_hierarchy(xml: str) -> str:
+    """``xml`` with every code point UTF-8 cannot encode (a lone surrogate) replaced by U+FFFD."""
+    try:
+        xml.encode("utf-8")
+    except UnicodeEncodeError:
+        return xml.encode("utf-8", "surrogatepass").decode("utf-8", "replace")
+    return xml
+
+
+def checked_hierarchy(xml: str, max_bytes: int, where: str = "device") -> str:
+    """A dump as a device hands it on: refused unparsed above ``max_bytes`` UTF-8 bytes
+    (``HierarchyTooLargeError``, permanent), its unencodable code points replaced (``clean_hierarchy``)."""
+    # len() counts code points; UTF-8 needs at most 4 bytes each, so only a long dump is encoded to measure.
+    if len(xml) * 4 > max_bytes:
+        size = len(xml.encode("utf-8", "surrogatepass"))
+        if size > max_bytes:
+            raise HierarchyTooLargeError(
+                f"{where}: hierarchy dump of {size:,} bytes is larger than devices.max_hierarchy_bytes "
+                f"({max_bytes:,}); refused unparsed (raise the limit if the app's screens are really this big)"
+            )
+    return clean_hierarchy(xml)
+
+
+def parse_hierarchy(xml: str | bytes, max_bytes: int | None = None) -> list[UIElement]:
+    """Every ``<node>`` in document order. Malformed or empty XML raises ``HierarchyParseError``; a dump
+    over ``max_bytes`` (when given) ``HierarchyTooLargeError`` before any parsing."""
     if not xml or not xml.strip():
         raise HierarchyParseError("empty hierarchy dump")
+    if isinstance(xml, str):
+        xml = checked_hierarchy(xml, max_bytes, "parse") if max_bytes is not None else clean_hierarchy(xml)
+    elif max_bytes is not None and len(xml) > max_bytes:
+        raise HierarchyTooLargeError(f"hierarchy dump of {len(xml):,} bytes is larger than {max_bytes:,}")
     try:
         root = ET.fromstring(xml)
     except ET.ParseError as exc:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import duckdb
 import pytest
 
-from openmobile_core.errors import BlobCorruptError, BlobNotFoundError, StoreError
+from openmobile_core.errors import BlobCorruptError, BlobNotFoundError, ConfigError, StoreError
 from openmobile_core.store import Store
 from openmobile_core.store.db import DB_FILENAME
 from openmobile_core.store.ids import stable_id
@@ -190,7 +190,7 @@ def test_shard_lifecycle(data_dir):
 
 
 def test_bad_run_name_is_rejected(data_dir):
-    with Store(data_dir) as store, pytest.raises(StoreError, match="bad run name"):
+    with Store(data_dir) as store, pytest.raises(ConfigError, match="bad run name"):
         RunRepo(store).ensure_run("../evil", {}, 0)
 
 

@@ -10,6 +10,7 @@ from openmobile_core.device.base import Device
 from openmobile_core.errors import HierarchyParseError
 from openmobile_core.ui.element import UIElement
 from openmobile_core.ui.hierarchy import parse_hierarchy
+from openmobile_core.ui.png import check_png
 
 KEYBOARD_PACKAGES = ("com.google.android.inputmethod.latin",)
 
@@ -57,6 +58,7 @@ def observe(device: Device, stable_timeout: float, retries: int = 2) -> Observat
             last = exc
             continue
         shot = device.screenshot()
+        check_png(shot, f"{device.serial}: screenshot")  # a cut-off PNG is refused before it is stored
         fg = device.foreground()
         gt = device.ground_truth()
         return Observation(

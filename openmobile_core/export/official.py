@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from openmobile_core.errors import ActionError, ExportError
+from openmobile_core.errors import ActionError, ExportError, ImageDecodeError
 from openmobile_core.export.images import ImageSink
 from openmobile_core.export.select import Selected
 from openmobile_core.export.sharegpt import build_sample
@@ -38,12 +38,12 @@ from openmobile_core.store.records.rollout import (
 from openmobile_core.store.rollout import TrajectoryRepo
 from openmobile_core.store.runs import RunRepo
 from openmobile_core.ui.actions import Action, parse_tool_call
+from openmobile_core.ui.png import check_png
 
 ROLLOUTS = "rollouts"
 TRAIN_FILE = "train.json"
 POLICY_SOURCE = {"expert": "strong", "learner": "weak"}
 ACTOR = {"strong": "expert", "weak": "learner"}
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 # export ----------------------------------------------------------------------------------------------
@@ -168,12 +168,6 @@ def _result_file(folder: Path) -> Path | None:
     return None
 
 
-def png_size(data: bytes) -> tuple[int, int]:
-    if len(data) < 24 or data[:8] != PNG_SIGNATURE:
-        raise ValueError("not a PNG file")
-    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
-
-
 def _load_json(path: Path) -> Any:
     try:
         return json.loads(path.read_text(encoding="utf-8"))
@@ -255,8 +249,8 @@ def read_episode(folder: Path, run_id: str) -> tuple[TrajectoryRecord, list[Step
         shot = folder / f"screenshot_step{number}.png"
         try:
             png = shot.read_bytes()
-            size = png_size(png)
-        except (OSError, ValueError) as exc:
+            size = check_png(png, str(shot))  # whole: a truncated or corrupt file is skipped, never stored
+        except (OSError, ImageDecodeError) as exc:
             raise _Skip("bad_screenshot", f"{shot}: {exc}") from None
         try:
             thought, summary, action = parse_response(str(raw.get("response", "")))

@@ -22,6 +22,7 @@ from openmobile_core.store.blobs import BlobStore
 from openmobile_core.store.records.rollout import EndReason, StepRecord, TrajectoryStatus
 from openmobile_core.ui.actions import Action
 from openmobile_core.ui.actuation import perform
+from openmobile_core.ui.png import check_png
 
 # Crash/ANR dialogs are drawn by Android's system UI (package "android") over the app or the
 # launcher, so the foreground app does not tell; their nodes in the hierarchy do (the sim's too).
@@ -56,6 +57,7 @@ def observe(device: Device, blobs: BlobStore, index: int, stable_timeout: float)
     """A stable screen: the stable hierarchy dump, then the screenshot, foreground and ground truth."""
     xml = device.wait_until_stable(stable_timeout)
     png = device.screenshot()
+    check_png(png, f"{device.serial}: screenshot")  # a cut-off PNG is refused before it is stored
     package = device.foreground().package
     truth = device.ground_truth()
     sha = blobs.put(png, "png")

@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import BinaryIO
 
 from openmobile_core.errors import BlobCorruptError, BlobNotFoundError, BlobWriteError, StoreError
-from openmobile_core.ui.png import check_png
 
 # A hard link fails with these when the target is on another file system (or links are not allowed):
 # the blob is copied instead.
@@ -45,10 +44,7 @@ class BlobStore:
     def put(self, data: bytes, ext: str = "png") -> str:
         """Store ``data`` and return its sha256. An existing blob is kept only when its bytes are
         ``data``'s (one read and a byte comparison: exact, and no dearer than hashing); a corrupt or
-        truncated one is replaced. A failed write (``BlobWriteError``) leaves no file behind; a ``png``
-        that is not one whole PNG (truncated, corrupt) is refused first (``ImageDecodeError``)."""
-        if ext == "png":
-            check_png(data)
+        truncated one is replaced. A failed write (``BlobWriteError``) leaves no file behind."""
         sha = hashlib.sha256(data).hexdigest()
         target = self.path(sha, ext)
         if self._holds(target, data):

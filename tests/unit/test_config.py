@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 from openmobile_cli.main import app
 from openmobile_core.config import load_config, redacted
 from openmobile_core.errors import ConfigError
+from openmobile_core.store import Store
 
 runner = CliRunner()
 
@@ -96,6 +97,12 @@ def test_config_show_redacts_secrets(tmp_path: Path):
 
 
 def test_status_json_on_empty_store_prints_empty_list(tmp_path: Path):
+    # A data dir that does not exist is refused (and not created: status only reads) ...
     result = runner.invoke(app, ["status", "--json", "--data-dir", str(tmp_path / "fresh")])
+    assert result.exit_code == 2 and "no openmobile data in" in result.output, result.output
+    assert not (tmp_path / "fresh").exists()
+    # ... an existing store without shards is an empty list.
+    Store(tmp_path / "empty").close()
+    result = runner.invoke(app, ["status", "--json", "--data-dir", str(tmp_path / "empty")])
     assert result.exit_code == 0, result.output
     assert json.loads(result.output) == []

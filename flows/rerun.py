@@ -18,7 +18,7 @@ from flows.pipeline import STAGES
 from flows.rollout import rollout_flow
 from flows.sharding import ShardsFailed, summary_of
 from flows.synthesize import synthesize_flow
-from openmobile_core.config import Settings
+from openmobile_core.config import Settings, check_package, check_run_name
 from openmobile_core.errors import ConfigError
 from openmobile_core.store.runs import RunRepo, Shard
 from tasks.runtime import store_for
@@ -134,6 +134,13 @@ def plan_rerun(
     """Which shards a rerun re-submits (only those of ``stages`` when given: a stage, or a family
     such as ``rollout`` for all its strategies; only those of ``apps`` when given); checks the run,
     its seed, the apps and that every stage can be rerun before anything starts (``ConfigError``)."""
+    if run is not None:
+        check_run_name(run)  # before the store is opened: a bad name creates nothing
+    for app in apps or []:
+        if app.strip():
+            check_package(app.strip())
+    if not settings.db_path.is_file():
+        raise ConfigError(f"no run {run or 'to rerun'} in {settings.data_dir}: it holds no openmobile data")
     runs = RunRepo(store_for(settings.data_dir))
     run = run or runs.latest_run()
     if run is None:

@@ -42,12 +42,15 @@ def _flag(node: ET.Element, name: str) -> bool:
     return node.get(name, "false") == "true"
 
 
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
 def clean_hierarchy(xml: str) -> str:
-    """``xml`` with every code point UTF-8 cannot encode (a lone surrogate) replaced by U+FFFD."""
+    """``xml`` with every code point UTF-8 cannot encode (a lone surrogate) replaced by one U+FFFD."""
     try:
         xml.encode("utf-8")
     except UnicodeEncodeError:
-        return xml.encode("utf-8", "surrogatepass").decode("utf-8", "replace")
+        return _SURROGATE.sub("\ufffd", xml)
     return xml
 
 

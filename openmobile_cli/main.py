@@ -194,6 +194,7 @@ def _register() -> None:
         commands_rollout,
         commands_run,
         commands_sim,
+        commands_store,
         commands_synthesize,
     )
 
@@ -208,6 +209,7 @@ def _register() -> None:
     commands_export.register(app)
     commands_analysis.register(app)
     commands_deploy.register(app)
+    commands_store.register(app)
 
 
 _register()

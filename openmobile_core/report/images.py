@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import logging
 from pathlib import Path
 
 from PIL import Image, ImageDraw
@@ -15,6 +16,8 @@ from PIL import Image, ImageDraw
 from openmobile_core.errors import OpenMobileError
 from openmobile_core.store.blobs import BlobStore
 from openmobile_core.ui.actions import GRID_MAX, Action
+
+log = logging.getLogger(__name__)
 
 THUMB_WIDTH = 216
 STEP_WIDTH = 320
@@ -31,12 +34,16 @@ class ImageSink:
         self.dir.mkdir(parents=True, exist_ok=True)
         self.written = 0
         self.missing = 0
+        self.bad: dict[str, str] = {}  # blob sha → why it was left out (named in report.json and the log)
 
     def _open(self, sha: str) -> Image.Image | None:
         try:
             return Image.open(io.BytesIO(self.blobs.get(sha))).convert("RGB")
-        except (OpenMobileError, OSError, ValueError):  # a missing or corrupt blob: the page says so
+        except (OpenMobileError, OSError, ValueError) as exc:  # a missing or corrupt blob: the page says so
             self.missing += 1
+            if sha not in self.bad:
+                self.bad[sha] = f"{type(exc).__name__}: {exc}"
+                log.warning("report: screenshot %s left out: %s", sha, self.bad[sha])
             return None
 
     def _save(self, name: str, make) -> str | None:

@@ -284,7 +284,8 @@ def write_report(
         site.trajectory_pages()
         site.index(rows, analysis_dir)
         summary = {"run": run_id, "pages": site.pages, "images": site.sink.written,
-                   "missing_images": site.sink.missing, "trajectories": len(site.trajectories)}  # fmt: skip
+                   "missing_images": site.sink.missing, "trajectories": len(site.trajectories),
+                   "bad_images": dict(sorted(site.sink.bad.items()))}  # fmt: skip
         (tmp / MARKER_FILE).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     except BaseException:  # any failure (an interrupt too) leaves no half-built site behind
         shutil.rmtree(tmp, ignore_errors=True)

@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from prefect import flow, get_run_logger
 from prefect.artifacts import create_markdown_artifact, create_table_artifact
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from flows.analysis import analysis_flow, report_flow
 from flows.entry import flow_settings
@@ -25,7 +25,8 @@ from flows.naming import flow_run_namer, stage_tags, tag_flow_run
 from flows.rollout import accepted_tasks, rollout_flow
 from flows.sharding import artifact_key, split_shard_name, summary_of
 from flows.synthesize import synthesize_flow
-from openmobile_core.errors import OpenMobileError
+from openmobile_core.config import check_package, check_run_name
+from openmobile_core.errors import ConfigError, OpenMobileError
 
 # Stage families with shards, in pipeline order (rollout's stages are ``rollout.<strategy>[.r<round>]``).
 STAGES = ("explore", "memory", "synthesize", "rollout")
@@ -63,7 +64,7 @@ class PipelineParams(BaseModel):
     """The pipeline's one parameter (a form in the Prefect UI's "Run")."""
 
     model_config = _FROZEN
-    run: str = Field(default="nightly", pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$", description="run id")
+    run: str = Field(default="nightly", description="run id: letters, digits, '_', '-', '.' (max 64)")
     apps: list[str] | None = Field(default=None, description="packages (None: explore.apps)")
     devices: str | None = Field(default=None, description="device pool spec: sim:N | adb:SERIAL,… | adb:auto")
     strategy: Literal["expert", "self_evolution", "random_switch", "error_intervention"] = (
@@ -73,6 +74,23 @@ class PipelineParams(BaseModel):
     budgets: StageBudgets = StageBudgets()
     export_format: Literal["llamafactory", "jsonl", "parquet", "official"] = "llamafactory"
     seed: int | None = Field(default=None, description="seed of a new run (an existing run keeps its own)")
+
+    # The CLI's rules (openmobile_core.config), as validation errors of the form in the Prefect UI.
+    @field_validator("run")
+    @classmethod
+    def _run_name(cls, value: str) -> str:
+        try:
+            return check_run_name(value)
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from None
+
+    @field_validator("apps")
+    @classmethod
+    def _packages(cls, value: list[str] | None) -> list[str] | None:
+        try:
+            return None if value is None else [check_package(a) for a in value]
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from None
 
 
 class PipelineFailed(OpenMobileError):

@@ -274,6 +274,7 @@ def test_bad_names_as_flow_parameters_are_refused_by_the_same_rule(tmp_path):
     """A flow run started from the UI or the API skips the CLI: the flow checks with the same rule."""
     from flows.explore import explore_flow
     from flows.export import export_flow
+    from flows.pipeline import PipelineParams
 
     data = tmp_path / "data"
     config = {"data_dir": str(data), "devices": {"spec": "adb:emulator-5554"}}
@@ -284,6 +285,11 @@ def test_bad_names_as_flow_parameters_are_refused_by_the_same_rule(tmp_path):
             export_flow.fn(run=name, config=config)
         with pytest.raises(ConfigError, match="bad package name"):
             explore_flow.fn(run="r1", apps=[name or " x"], config=config)
+        # the pipeline's one parameter (the UI's form) says it as a validation error
+        with pytest.raises(ValidationError, match="bad run name"):
+            PipelineParams(run=name)
+        with pytest.raises(ValidationError, match="bad package name"):
+            PipelineParams(apps=[name])
     assert not data.exists()
 
 

@@ -8,6 +8,7 @@ is rebuilt only when its content changed. Annotation (the model call) is not her
 
 from __future__ import annotations
 
+import logging
 from collections import Counter
 from collections.abc import Iterable
 from concurrent.futures import ThreadPoolExecutor
@@ -28,6 +29,8 @@ from openmobile_core.store.db import Store
 from openmobile_core.store.memory import MemoryRepo, ScreenWrite
 from openmobile_core.store.records.memory import ObservationRecord
 from openmobile_core.store.runs import RunRepo
+
+log = logging.getLogger(__name__)
 
 STAGE = "memory"
 ALL_APPS = "*"  # the metrics' app key for a whole-run (global) shard
@@ -129,6 +132,9 @@ def dedup_app(
         status_bar_fraction=config.status_bar_fraction,
         max_workers=max_workers,
     )
+    for oid, reason in sorted(failures.items()):
+        # Counted in the 'skipped' metric; the reason (which blob, corrupt or missing) goes to the run's log.
+        log.warning("memory run %s: observation %s left out: %s", run_id, oid, reason)
     usable = [o for o in observations if o.id in hashes]
     clusters = tuple(
         greedy_dedup(

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import errno
 import json
+import logging
 import os
 import shutil
 from pathlib import Path
@@ -232,7 +233,7 @@ def _corrupt_one(d: Path, table: str) -> str:
     return sha
 
 
-def test_a_blob_changed_on_disk_is_never_served_by_memory_export_or_report(clean, tmp_path):
+def test_a_blob_changed_on_disk_is_never_served_by_memory_export_or_report(clean, tmp_path, caplog):
     from flows.memory import memory_flow
     from flows.sharding import summary_of
     from openmobile_core.report.site import write_report
@@ -240,12 +241,14 @@ def test_a_blob_changed_on_disk_is_never_served_by_memory_export_or_report(clean
     # memory: the observation's pHash fails naming the blob; no screen is built from its bytes
     d = copy(clean["explore"], tmp_path / "memory")
     sha = _corrupt_one(d, "observations")
+    caplog.set_level(logging.WARNING, logger="openmobile_core")
     summary_of(lambda: memory_flow(run=RUN, apps=[APP], config=config(d)))
     store = store_for(d)
     cur = store.cursor()
-    failures = " ".join(r[0] or "" for r in cur.execute("SELECT last_error FROM shards").fetchall())
-    metrics = json.dumps(cur.execute("SELECT * FROM metrics").fetchall(), default=str)
-    assert sha in failures + metrics, "the corrupt blob is named where the memory stage records problems"
+    skipped = cur.execute("SELECT value FROM metrics WHERE stage = 'memory' AND name = 'skipped'").fetchone()
+    assert skipped == (1.0,)  # counted ...
+    named = [r.getMessage() for r in caplog.records if sha in r.getMessage()]
+    assert named and "BlobCorruptError" in named[0] and "left out" in named[0]  # ... and named in the log
     reps = [r[0] for r in cur.execute("SELECT screenshot_sha FROM screens").fetchall()]
     assert sha not in reps
     close_all()

@@ -275,3 +275,103 @@ def test_the_scan_finds_every_form_it_looks_for(tmp_path):
     assert len(scan([tmp_path], key)) >= len(planted_forms(key))
     (tmp_path / "b64").write_bytes(base64.b64encode(f'{{"auth": "Bearer {key}"}}'.encode()))
     assert any("b64" in hit for hit in scan([tmp_path / "b64"], key))
+
+
+PLANTED_ENV = "OM_RELIABILITY_PLANTED_KEY"  # not an OPENMOBILE_ variable: only api_key_env names it
+PIPELINE_APP = "com.arduia.expense"
+
+
+def _reply(request) -> str:
+    """The judge's scores for a task-scoring prompt, the annotator's elements for anything else."""
+    from tests.fakes.llm import elements_reply, scores_reply
+
+    return scores_reply(request) if "reasonableness" in request.text().lower() else elements_reply(request)
+
+
+def _server_records(flow_run_id: str) -> str:
+    """Everything the Prefect server holds about the pipeline run and its subflows, read through its
+    API: flow runs (parameters, state messages), task runs, logs and artifacts, as one text."""
+    import asyncio
+
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.filters import ArtifactFilter, LogFilter, LogFilterFlowRunId
+
+    async def fetch() -> str:
+        async with get_client() as client:
+            runs = await client.read_flow_runs()
+            ids = [r.id for r in runs]
+            logs = await client.read_logs(log_filter=LogFilter(flow_run_id=LogFilterFlowRunId(any_=ids)))
+            artifacts = await client.read_artifacts(artifact_filter=ArtifactFilter())
+            task_runs = await client.read_task_runs()
+            parts = [r.model_dump_json() for r in runs] + [t.model_dump_json() for t in task_runs]
+            parts += [log.model_dump_json() for log in logs] + [a.model_dump_json() for a in artifacts]
+            assert any(str(r.id) == flow_run_id for r in runs) and logs and artifacts
+            return "\n".join(parts)
+
+    return asyncio.run(fetch())
+
+
+def _server_database() -> list[Path]:
+    """The test server's own database files (SQLite), when it keeps one on disk."""
+    from prefect.settings import get_current_settings
+
+    url = str(get_current_settings().server.database.connection_url or "")
+    path = Path(url.split("///", 1)[1]) if "sqlite" in url and "///" in url else None
+    return [p for p in (path, Path(f"{path}-wal") if path else None) if p is not None and p.is_file()]
+
+
+def test_a_key_given_by_env_reaches_the_model_server_and_nothing_else(
+    prefect_server, tmp_path, monkeypatch, capfd, caplog
+):
+    import logging
+
+    from flows.pipeline import PipelineParams, StageBudgets, pipeline_flow
+    from openmobile_core.config import Settings
+
+    key = f"sk-planted-{uuid.uuid4()}"
+    monkeypatch.setenv(PLANTED_ENV, key)
+    caplog.set_level(logging.DEBUG)  # every logger, litellm's and httpx's included
+    data = tmp_path / "data"
+    with FakeOpenAIServer(_reply) as server:
+        role = {"model": "openai/fake-vlm", "api_base": server.base_url, "api_key_env": PLANTED_ENV,
+                "max_retries": 1, "timeout": 30.0}  # fmt: skip
+        settings = Settings.model_validate(
+            {
+                "data_dir": str(data),
+                "devices": {"spec": "sim:1"},
+                "explore": {"steps": 4},
+                "models": {"annotator": role, "judge": role},
+                "synthesis": {"max_screens_per_app": 2},
+                "rollout": {"max_steps": 8, "planner_budget": 200},
+                "orchestration": {"retries": 0, "retry_delay": 0.0},
+            }
+        )
+        params = PipelineParams(
+            run="secret", apps=[PIPELINE_APP], strategy="expert",
+            budgets=StageBudgets(sessions_per_app=1, rollout_limit=1),
+        )  # fmt: skip
+        state = pipeline_flow(params=params, config=settings.model_dump(mode="json"), return_state=True)
+        assert state.is_completed(), state.message
+        # The test could fail: the key really went out, on every request, where it belongs.
+        roles_called = {
+            "judge" if "reasonableness" in r.text().lower() else "annotator" for r in server.requests
+        }
+        assert roles_called == {"judge", "annotator"}, len(server.requests)
+        assert all(r.header("Authorization") == f"Bearer {key}" for r in server.requests)
+    close_all_runtime()
+    out, err = capfd.readouterr()
+    (tmp_path / "captured.txt").write_text(
+        out + err + caplog.text, encoding="utf-8", errors="surrogateescape"
+    )
+    (tmp_path / "prefect-api.json").write_text(_server_records(str(state.state_details.flow_run_id)))
+    for stage in ("export", "analysis", "report"):
+        assert any(p.is_file() for p in (data / stage).rglob("*")), f"the {stage} step wrote nothing"
+    assert (data / "openmobile.duckdb").is_file() and any((data / "blobs").rglob("*.png"))
+    roots = [data, tmp_path / "captured.txt", tmp_path / "prefect-api.json", *_server_database()]
+    assert scan(roots, key) == []
+
+
+def close_all_runtime() -> None:
+    from tasks.runtime import close_all
+
+    close_all()

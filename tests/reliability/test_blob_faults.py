@@ -249,8 +249,12 @@ def test_a_blob_changed_on_disk_is_never_served_by_memory_export_or_report(clean
     assert skipped == (1.0,)  # counted ...
     named = [r.getMessage() for r in caplog.records if sha in r.getMessage()]
     assert named and "BlobCorruptError" in named[0] and "left out" in named[0]  # ... and named in the log
-    reps = [r[0] for r in cur.execute("SELECT screenshot_sha FROM screens").fetchall()]
-    assert sha not in reps
+    built = cur.execute(
+        "SELECT count(*) FROM screen_members m JOIN observations o ON o.id = m.observation_id "
+        "WHERE o.screenshot_sha = ?",
+        [sha],
+    ).fetchone()[0]
+    assert built == 0 and store.count("screens") > 0  # the others were deduplicated, not this one
     close_all()
 
     # export: refused naming the blob, no dataset written

@@ -31,7 +31,9 @@ def verify(ctx: typer.Context, as_json: JsonOption = False) -> None:
     else:
         for b in bad:
             console.print(f"[red]bad[/red] {b.path}: {b.problem}", highlight=False, soft_wrap=True)
-        console.print(f"{checked} blob files checked in {root}, {len(bad)} bad", highlight=False)
+        console.print(
+            f"{checked} blob files checked in {root}, {len(bad)} bad", highlight=False, soft_wrap=True
+        )
     if bad:
         raise typer.Exit(1)
 

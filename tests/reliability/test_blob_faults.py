@@ -284,7 +284,7 @@ def test_store_verify_lists_bad_blobs_and_exits_non_zero(clean, tmp_path):
     d = copy(clean["explore"], tmp_path / "verify")
     runner = CliRunner()
     ok = runner.invoke(app, ["--data-dir", str(d), "store", "verify"])
-    assert ok.exit_code == 0 and "0 bad" in ok.output, ok.output
+    assert ok.exit_code == 0 and "0 bad" in " ".join(ok.output.split()), ok.output
     sha = _corrupt_one(d, "observations")
     (d / "blobs" / "ab").mkdir(exist_ok=True)
     (d / "blobs" / "ab" / ".tmp-leftover").write_bytes(b"half")

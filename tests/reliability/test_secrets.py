@@ -7,6 +7,7 @@ from __future__ import annotations
 import ast
 import base64
 import contextlib
+import json
 import os
 import socket
 import subprocess
@@ -281,11 +282,21 @@ PLANTED_ENV = "OM_RELIABILITY_PLANTED_KEY"  # not an OPENMOBILE_ variable: only 
 PIPELINE_APP = "com.arduia.expense"
 
 
+def _kind(request) -> str:
+    text = request.text().lower()
+    if "you judge whether a gui agent completed a task" in text:
+        return "judge:success"
+    return "judge:scores" if "reasonableness" in text else "annotator"
+
+
 def _reply(request) -> str:
-    """The judge's scores for a task-scoring prompt, the annotator's elements for anything else."""
+    """The judge's verdict or scores, or the annotator's elements, by the prompt the request carries."""
     from tests.fakes.llm import elements_reply, scores_reply
 
-    return scores_reply(request) if "reasonableness" in request.text().lower() else elements_reply(request)
+    kind = _kind(request)
+    if kind == "judge:success":
+        return json.dumps({"success": True, "reason": "the final screen shows it"})
+    return scores_reply(request) if kind == "judge:scores" else elements_reply(request)
 
 
 def _server_records(flow_run_id: str) -> str:
@@ -353,10 +364,8 @@ def test_a_key_given_by_env_reaches_the_model_server_and_nothing_else(
         state = pipeline_flow(params=params, config=settings.model_dump(mode="json"), return_state=True)
         assert state.is_completed(), state.message
         # The test could fail: the key really went out, on every request, where it belongs.
-        roles_called = {
-            "judge" if "reasonableness" in r.text().lower() else "annotator" for r in server.requests
-        }
-        assert roles_called == {"judge", "annotator"}, len(server.requests)
+        kinds = {_kind(r) for r in server.requests}
+        assert kinds == {"judge:success", "judge:scores", "annotator"}, kinds
         assert all(r.header("Authorization") == f"Bearer {key}" for r in server.requests)
     close_all_runtime()
     out, err = capfd.readouterr()

@@ -247,7 +247,10 @@ def test_one_name_rule_refuses_paths_shell_words_empty_and_long_names():
         check_package("x" * 300)
 
 
-@pytest.mark.parametrize("name", BAD_NAMES)
+@pytest.mark.parametrize(
+    "name",
+    [n if n in ("../x", "a;rm", "") else pytest.param(n, marks=pytest.mark.exhaustive) for n in BAD_NAMES],
+)
 def test_bad_run_names_at_the_cli_write_nothing(tmp_path, name):
     data = tmp_path / "data"
     for command in (["explore", "--run", name], ["run", "--run", name], ["rerun", "--failed", "--run", name]):

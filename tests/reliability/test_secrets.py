@@ -299,7 +299,7 @@ def _reply(request) -> str:
     return scores_reply(request) if kind == "judge:scores" else elements_reply(request)
 
 
-def _server_records(flow_run_id: str) -> str:
+def _server_records() -> str:
     """Everything the Prefect server holds about the pipeline run and its subflows, read through its
     API: flow runs (parameters, state messages), task runs, logs and artifacts, as one text."""
     import asyncio
@@ -316,7 +316,7 @@ def _server_records(flow_run_id: str) -> str:
             task_runs = await client.read_task_runs()
             parts = [r.model_dump_json() for r in runs] + [t.model_dump_json() for t in task_runs]
             parts += [log.model_dump_json() for log in logs] + [a.model_dump_json() for a in artifacts]
-            assert any(str(r.id) == flow_run_id for r in runs) and logs and artifacts
+            assert any(r.name.startswith("secret-pipeline") for r in runs) and logs and artifacts
             return "\n".join(parts)
 
     return asyncio.run(fetch())
@@ -331,56 +331,60 @@ def _server_database() -> list[Path]:
     return [p for p in (path, Path(f"{path}-wal") if path else None) if p is not None and p.is_file()]
 
 
-def test_a_key_given_by_env_reaches_the_model_server_and_nothing_else(
-    prefect_server, tmp_path, monkeypatch, capfd, caplog
-):
-    import logging
-
-    from flows.pipeline import PipelineParams, StageBudgets, pipeline_flow
-    from openmobile_core.config import Settings
+def test_a_key_given_by_env_reaches_the_model_server_and_nothing_else(prefect_server, tmp_path):
+    """`openmobile run` in its own process (the key only in its environment, its stdout and stderr
+    captured with every logger at DEBUG, litellm's included), on the session's Prefect server."""
+    import yaml
+    from prefect.settings import PREFECT_API_URL
 
     key = f"sk-planted-{uuid.uuid4()}"
-    monkeypatch.setenv(PLANTED_ENV, key)
-    caplog.set_level(logging.DEBUG)  # every logger, litellm's and httpx's included
     data = tmp_path / "data"
     with FakeOpenAIServer(_reply) as server:
         role = {"model": "openai/fake-vlm", "api_base": server.base_url, "api_key_env": PLANTED_ENV,
                 "max_retries": 1, "timeout": 30.0}  # fmt: skip
-        settings = Settings.model_validate(
-            {
-                "data_dir": str(data),
-                "devices": {"spec": "sim:1"},
-                "explore": {"steps": 4},
-                "models": {"annotator": role, "judge": role},
-                "synthesis": {"max_screens_per_app": 2},
-                "rollout": {"max_steps": 8, "planner_budget": 200},
-                "orchestration": {"retries": 0, "retry_delay": 0.0},
-            }
+        config = tmp_path / "openmobile.yaml"
+        config.write_text(
+            yaml.safe_dump(
+                {
+                    "data_dir": str(data),
+                    "devices": {"spec": "sim:1"},
+                    "explore": {"steps": 4},
+                    "models": {"annotator": role, "judge": role},
+                    "synthesis": {"max_screens_per_app": 2},
+                    "rollout": {"max_steps": 8, "planner_budget": 200},
+                    "export": {"min_success": "any"},  # a failed episode still becomes a dataset
+                    "analysis": {"coverage_points": 2, "coverage_repeats": 1},
+                    "orchestration": {"retries": 0, "retry_delay": 0.0},
+                }
+            )
         )
-        params = PipelineParams(
-            run="secret", apps=[PIPELINE_APP], strategy="expert",
-            budgets=StageBudgets(sessions_per_app=1, rollout_limit=1),
+        env = {
+            **{k: v for k, v in os.environ.items() if not k.startswith("OPENMOBILE_")},
+            "PYTHONPATH": str(ROOT),
+            PLANTED_ENV: key,
+            "PREFECT_API_URL": PREFECT_API_URL.value(),
+            "PREFECT_LOGGING_LEVEL": "DEBUG",
+            "PREFECT_LOGGING_HANDLERS_CONSOLE_LEVEL": "DEBUG",
+            "LITELLM_LOG": "DEBUG",
+        }
+        proc = subprocess.run(
+            [sys.executable, "-m", "openmobile_cli.main", "--config", str(config), "run", "--run", "secret",
+             "--sessions", "1", "--apps", PIPELINE_APP, "--strategy", "expert"],
+            env=env, cwd=tmp_path, capture_output=True, timeout=1200,
         )  # fmt: skip
-        state = pipeline_flow(params=params, config=settings.model_dump(mode="json"), return_state=True)
-        assert state.is_completed(), state.message
-        # The test could fail: the key really went out, on every request, where it belongs.
+        (tmp_path / "stdout.txt").write_bytes(proc.stdout)
+        (tmp_path / "stderr.txt").write_bytes(proc.stderr)
+        assert proc.returncode == 0, (
+            proc.stdout.decode(errors="replace")[-3000:] + proc.stderr.decode(errors="replace")[-3000:]
+        )
+        # The test could fail: the key really went out, on every request, from every model-backed step.
         kinds = {_kind(r) for r in server.requests}
         assert kinds == {"judge:success", "judge:scores", "annotator"}, kinds
         assert all(r.header("Authorization") == f"Bearer {key}" for r in server.requests)
-    close_all_runtime()
-    out, err = capfd.readouterr()
-    (tmp_path / "captured.txt").write_text(
-        out + err + caplog.text, encoding="utf-8", errors="surrogateescape"
-    )
-    (tmp_path / "prefect-api.json").write_text(_server_records(str(state.state_details.flow_run_id)))
+    (tmp_path / "prefect-api.json").write_text(_server_records())
     for stage in ("export", "analysis", "report"):
         assert any(p.is_file() for p in (data / stage).rglob("*")), f"the {stage} step wrote nothing"
     assert (data / "openmobile.duckdb").is_file() and any((data / "blobs").rglob("*.png"))
-    roots = [data, tmp_path / "captured.txt", tmp_path / "prefect-api.json", *_server_database()]
-    assert scan(roots, key) == []
-
-
-def close_all_runtime() -> None:
-    from tasks.runtime import close_all
-
-    close_all()
+    assert len(proc.stderr) > 10_000  # the DEBUG logs really were captured
+    roots = [data, tmp_path / "stdout.txt", tmp_path / "stderr.txt", tmp_path / "prefect-api.json"]
+    assert scan([*roots, *_server_database()], key) == []

@@ -26,6 +26,7 @@ from openmobile_core.errors import (
 )
 from openmobile_core.ui.element import UIElement
 from openmobile_core.ui.hierarchy import parse_hierarchy
+from openmobile_core.ui.png import check_png
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 # Bytes per pixel of 8-bit PNG colour types (grey, RGB, palette, grey+alpha, RGBA).
@@ -62,6 +63,7 @@ def capture(device: Device, stable_timeout: float, reads: int = 3) -> Capture:
             continue
         for _ in range(reads):
             png = device.screenshot()
+            check_png(png, f"{device.serial}: screenshot")  # a cut-off PNG is refused before it is stored
             if not is_blank_png(png):
                 return Capture(xml, elements, png)
         raise BlankScreenshotError(

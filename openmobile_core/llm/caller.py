@@ -30,6 +30,7 @@ from openmobile_core.errors import (
     ModelTimeoutError,
 )
 from openmobile_core.llm.keys import ApiKey, Redactor, install_log_redaction
+from openmobile_core.llm.ledger import Ledger
 from openmobile_core.llm.messages import Message, request_hash, to_wire
 from openmobile_core.llm.retry import Jitter, RetryPolicy
 from openmobile_core.llm.slots import Slot, model_limit_name, no_slot
@@ -163,6 +164,7 @@ class ModelCaller:
     ) -> None:
         self.models = models
         self.repo = repo
+        self.ledger = Ledger(repo)
         self.slot = slot or no_slot
         self.api_keys = dict(api_keys or {})
         self.retry = retry or RetryPolicy()
@@ -215,9 +217,22 @@ class ModelCaller:
                 if entry[1] == 0:
                     del self._inflight[key]
 
-    def record(self, rec: LlmCallRecord) -> str | None:
-        """Write the ledger row; its id, or None when this caller keeps no ledger."""
-        return self.repo.record(rec) if self.repo is not None else None
+    def record(self, rec: LlmCallRecord, *, durable: bool = True) -> str | None:
+        """Queue the ledger row; its id, or None when this caller keeps no ledger. ``durable``: return
+        once it is committed; otherwise it is written with the next batch (``ledger.flush`` forces it)."""
+        return self.ledger.add(rec, wait=durable)
+
+    def request_key(self, ctx: CallContext, cfg: ModelConfig, messages: list[Message]) -> str:
+        """The cache key of a call: its canonical request (images by hash), prompt and version."""
+        return request_hash(
+            model=cfg.model,
+            api_base=cfg.api_base,
+            messages=messages,
+            params={"temperature": cfg.temperature, "max_tokens": cfg.max_tokens},
+            prompt_id=ctx.prompt_id,
+            prompt_version=ctx.prompt_version,
+            max_image_side=cfg.max_image_side,
+        )
 
     # the call -----------------------------------------------------------------------------------
     def call(
@@ -229,23 +244,18 @@ class ModelCaller:
         *,
         use_cache: bool = True,
         reask: Callable[[str], Message] = reask_message,
+        durable: bool = True,
     ) -> tuple[Any, CallInfo]:
-        """``(parse(reply) or the reply text, info)``; raises ``ModelRequestError`` or ``ModelOutputError``."""
+        """``(parse(reply) or the reply text, info)``; raises ``ModelRequestError`` or ``ModelOutputError``.
+
+        ``durable=False`` (``ModelClient.map``) returns before the ledger row is committed; the
+        caller then flushes ``self.ledger`` before it hands results on."""
         endpoint = self.endpoint(ctx.role, cfg)
-        params = {"temperature": cfg.temperature, "max_tokens": cfg.max_tokens}
-        key = request_hash(
-            model=cfg.model,
-            api_base=cfg.api_base,
-            messages=messages,
-            params=params,
-            prompt_id=ctx.prompt_id,
-            prompt_version=ctx.prompt_version,
-            max_image_side=cfg.max_image_side,
-        )
+        key = self.request_key(ctx, cfg, messages)
         self.counters.add("calls")
         with self._single_flight(key):
-            if use_cache and self.repo is not None:
-                hit = self.repo.lookup(key)
+            if use_cache:
+                hit = self.ledger.lookup(key)
                 if hit is not None:
                     try:
                         value = parse(hit.response) if parse else hit.response
@@ -272,7 +282,7 @@ class ModelCaller:
                             call_id=hit.call_id,
                         )
                         return value, info
-            return self._ask(ctx, cfg, endpoint, key, messages, parse, reask)
+            return self._ask(ctx, cfg, endpoint, key, messages, parse, reask, durable)
 
     def _ask(
         self,
@@ -283,6 +293,7 @@ class ModelCaller:
         messages: list[Message],
         parse: Callable[[str], Any] | None,
         reask: Callable[[str], Message] = reask_message,
+        durable: bool = True,
     ) -> tuple[Any, CallInfo]:
         started = time.monotonic()
         tally = _Tally()
@@ -315,7 +326,8 @@ class ModelCaller:
                     latency_s=latency,
                     attempts=tally.attempts,
                     reasks=tally.reasks,
-                )
+                ),
+                durable=durable,
             )
             return CallInfo(
                 role=ctx.role,

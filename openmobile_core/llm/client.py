@@ -75,6 +75,11 @@ def _canonical(value: Any) -> Any:
     return value
 
 
+def _spare_threads(cfg: ModelConfig) -> int:
+    """Threads ``map`` runs beyond the role's in-flight bound (a quarter more, at least 2)."""
+    return max(2, cfg.max_concurrency // 4)
+
+
 def _offline_hash(prompt: Prompt[Any, Any], name: str, inputs: Any) -> str:
     payload = json.dumps([name, prompt.id, prompt.version, _canonical(inputs)], sort_keys=True, default=str)
     return hashlib.sha256(payload.encode()).hexdigest()
@@ -165,12 +170,27 @@ class ModelClient:
     def run_detailed(
         self, prompt: Prompt[In, Out], inputs: In, *, role: str | None = None, use_cache: bool = True
     ) -> CallResult[Out]:
+        return self._run(prompt, inputs, role=role, use_cache=use_cache, durable=True)
+
+    def _run(
+        self,
+        prompt: Prompt[In, Out],
+        inputs: In,
+        *,
+        role: str | None,
+        use_cache: bool,
+        durable: bool,
+        messages: list[Message] | None = None,
+    ) -> CallResult[Out]:
+        """``run_detailed``; ``durable=False`` returns before the ledger row is committed (``map``
+        flushes the ledger before it returns); ``messages``: ``prompt.format_input(inputs)`` if known."""
         role = role or prompt.role
         cfg = self.config(role)
         ctx = CallContext(role, prompt.id, prompt.version, self.run_id, self.shard_id)
         if cfg.is_offline:
-            return self._run_offline(prompt, inputs, ctx)
-        messages = prompt.format_input(inputs)
+            return self._run_offline(prompt, inputs, ctx, durable)
+        if messages is None:
+            messages = prompt.format_input(inputs)
         value, info = self._caller.call(
             ctx,
             cfg,
@@ -178,6 +198,7 @@ class ModelClient:
             lambda text: prompt.parse(text, inputs),
             use_cache=use_cache,
             reask=prompt.reask,
+            durable=durable,
         )
         return CallResult(value, info)
 
@@ -192,24 +213,68 @@ class ModelClient:
     ) -> list[Outcome[Out]]:
         """``run`` over many inputs on a thread pool; results in input order, failures as ``Outcome.error``.
 
+        Every item's ledger row is committed before this returns (rows are written in batches while
+        it runs); an item whose row could not be written fails with that error.
         Only ``OpenMobileError``s are caught: anything else is a bug and propagates.
         """
         items = list(inputs)
         role = role or prompt.role
         cfg = self.config(role)
+        ledger = self._caller.ledger
+        formatted: list[list[Message] | None] = [None] * len(items)
+        keys: list[str] = []
+        if not cfg.is_offline and len(items) > 1:
+            # Format every request up front so the cache is asked once for all of them, not once
+            # per item on the worker threads (each query costs milliseconds).
+            ctx = CallContext(role, prompt.id, prompt.version, self.run_id, self.shard_id)
+            for i, item in enumerate(items):
+                try:
+                    formatted[i] = messages = prompt.format_input(item)
+                except OpenMobileError:
+                    continue  # formatted again on its thread, where the error becomes its Outcome
+                keys.append(self._caller.request_key(ctx, cfg, messages))
+            if use_cache:
+                ledger.warm(keys)
 
-        def one(item: In) -> Outcome[Out]:
+        def one(index: int) -> Outcome[Out]:
             try:
-                result = self.run_detailed(prompt, item, role=role, use_cache=use_cache)
+                result = self._run(
+                    prompt,
+                    items[index],
+                    role=role,
+                    use_cache=use_cache,
+                    durable=False,
+                    messages=formatted[index],
+                )
             except OpenMobileError as exc:
                 return Outcome(error=exc)
             return Outcome(value=result.value, info=result.info)
 
-        if cfg.is_offline or len(items) <= 1:
-            return [one(item) for item in items]
-        workers = min(max_workers or cfg.max_concurrency, len(items))
-        with ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"llm-{role}") as pool:
-            return list(pool.map(one, items))
+        try:
+            if cfg.is_offline or len(items) <= 1:
+                outcomes = [one(i) for i in range(len(items))]
+            else:
+                # More threads than the endpoint's in-flight bound (the semaphore in ModelCaller
+                # holds that bound): while max_concurrency requests are out, the spare threads
+                # hash, parse and queue ledger rows, so the next request leaves as soon as a slot
+                # frees instead of after its thread's bookkeeping.
+                workers = min(max_workers or cfg.max_concurrency + _spare_threads(cfg), len(items))
+                with ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"llm-{role}") as pool:
+                    outcomes = list(pool.map(one, range(len(items))))
+        finally:
+            ledger.flush()
+            ledger.forget(keys)
+        return [self._settled(o) for o in outcomes]
+
+    def _settled(self, outcome: Outcome[Out]) -> Outcome[Out]:
+        """``outcome``, failed when its ledger row was not written (a value nobody paid for on record
+        must not be used: a rerun could not find it and the ledger would under-count)."""
+        error = self._caller.ledger.failure(outcome.info.call_id if outcome.info is not None else None)
+        if error is None or not outcome.ok:
+            return outcome
+        if not isinstance(error, OpenMobileError):
+            raise error
+        return Outcome(error=error, info=outcome.info)
 
     # free text ----------------------------------------------------------------------------------
     def complete(
@@ -232,7 +297,9 @@ class ModelClient:
         return CallResult(text, info)
 
     # offline ------------------------------------------------------------------------------------
-    def _run_offline(self, prompt: Prompt[In, Out], inputs: In, ctx: CallContext) -> CallResult[Out]:
+    def _run_offline(
+        self, prompt: Prompt[In, Out], inputs: In, ctx: CallContext, durable: bool = True
+    ) -> CallResult[Out]:
         impl = self.offline.get(prompt.id)
         if impl is None:
             raise ConfigError(
@@ -262,13 +329,14 @@ class ModelClient:
         except OpenMobileError as exc:
             self._caller.counters.add("failures")
             self._caller.record(
-                LlmCallRecord(status="error", error=str(exc), latency_s=time.monotonic() - started, **record)
+                LlmCallRecord(status="error", error=str(exc), latency_s=time.monotonic() - started, **record),
+                durable=durable,
             )
             raise
         latency = time.monotonic() - started
         response = json.dumps(_canonical(value), ensure_ascii=False, default=str)
         call_id = self._caller.record(
-            LlmCallRecord(status="ok", response=response, latency_s=latency, **record)
+            LlmCallRecord(status="ok", response=response, latency_s=latency, **record), durable=durable
         )
         info = CallInfo(
             role=ctx.role,

@@ -89,11 +89,17 @@ class TransportFailure(Exception):
         self.failure = failure
 
 
+_COST_CACHE_SIZE = 4096
+
+
 class LiteLLMTransport:
     """Sends one chat request through ``litellm.completion``."""
 
     def __init__(self, redact: Redactor | None = None) -> None:
         self.redact = redact or Redactor()
+        # (model, tokens in, tokens out) → price: litellm's lookup takes milliseconds of GIL-held
+        # time per call, and token counts repeat (same prompts, capped replies). Bounded.
+        self._costs: dict[tuple[str, int, int], float | None] = {}
 
     def send(
         self, endpoint: Endpoint, messages: list[dict[str, Any]], *, temperature: float, max_tokens: int
@@ -172,11 +178,19 @@ class LiteLLMTransport:
 
     def cost(self, model: str, tokens_in: int, tokens_out: int) -> float | None:
         """USD from litellm's cost map for the configured model string; None when it has no price."""
+        key = (model, tokens_in, tokens_out)
+        if key in self._costs:
+            return self._costs[key]
         litellm = litellm_module()
         try:
             cost_in, cost_out = litellm.cost_per_token(
                 model=model, prompt_tokens=tokens_in, completion_tokens=tokens_out
             )
         except Exception:  # litellm raises several types for "not mapped"; all mean unknown
-            return None
-        return float(cost_in) + float(cost_out)
+            price = None
+        else:
+            price = float(cost_in) + float(cost_out)
+        if len(self._costs) >= _COST_CACHE_SIZE:
+            self._costs.clear()  # crude but bounded; a miss only costs one lookup
+        self._costs[key] = price
+        return price

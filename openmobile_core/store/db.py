@@ -16,6 +16,8 @@ from openmobile_core.store.blobs import BlobStore
 from openmobile_core.store.schema import LATEST_VERSION, MIGRATIONS
 
 DB_FILENAME = "openmobile.duckdb"
+# Rows per INSERT statement of an upsert: big enough to amortise a statement, small enough to parse fast.
+_UPSERT_CHUNK = 256
 
 
 class Store:
@@ -127,20 +129,24 @@ class Store:
         unique: dict[tuple[Any, ...], dict[str, Any]] = {}
         for row in rows:
             unique[tuple(row[k] for k in key)] = row
-        placeholders = ", ".join("?" for _ in columns)
+        row_marks = "(" + ", ".join("?" for _ in columns) + ")"
         conflict = ", ".join(key)
         others = [c for c in columns if c not in key]
         if update and others:
             action = "DO UPDATE SET " + ", ".join(f"{c} = excluded.{c}" for c in others)
         else:
             action = "DO NOTHING"
-        sql = (
-            f"INSERT INTO {table} ({', '.join(columns)}) VALUES ({placeholders}) "
-            f"ON CONFLICT ({conflict}) {action}"
-        )
         values = [[_encode(row[c]) for c in columns] for row in unique.values()]
+        # Many rows per statement: DuckDB's executemany runs one statement per row (~1 ms each, far
+        # more on a busy machine), which made a 50-row upsert cost as much as 50 single ones.
         with self.transaction() if cur is None else contextlib.nullcontext(cur) as tx:
-            tx.executemany(sql, values)
+            for start in range(0, len(values), _UPSERT_CHUNK):
+                chunk = values[start : start + _UPSERT_CHUNK]
+                sql = (
+                    f"INSERT INTO {table} ({', '.join(columns)}) VALUES {', '.join([row_marks] * len(chunk))} "
+                    f"ON CONFLICT ({conflict}) {action}"
+                )
+                tx.execute(sql, [v for row in chunk for v in row])
         return len(values)
 
     def count(self, table: str, where: str = "", params: Sequence[Any] = ()) -> int:

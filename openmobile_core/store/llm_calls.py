@@ -69,28 +69,12 @@ class LlmCallRepo:
         self.store = store
 
     def record(self, rec: LlmCallRecord) -> str:
-        row = {
-            "id": rec.id,
-            "request_hash": rec.request_hash,
-            "run_id": rec.run_id,
-            "shard_id": rec.shard_id,
-            "role": rec.role,
-            "model": rec.model,
-            "prompt_id": rec.prompt_id,
-            "prompt_version": rec.prompt_version,
-            "status": rec.status,
-            "response": rec.response,
-            "error": rec.error[:4000] if rec.error else rec.error,
-            "tokens_in": rec.tokens_in,
-            "tokens_out": rec.tokens_out,
-            "cost": rec.cost,
-            "cost_known": rec.cost_known,
-            "latency_s": rec.latency_s,
-            "attempts": rec.attempts,
-            "reasks": rec.reasks,
-        }
-        self.store.upsert("llm_calls", [row])
+        self.record_many([rec])
         return rec.id
+
+    def record_many(self, recs: list[LlmCallRecord]) -> None:
+        """Upsert many rows in one transaction (the ledger writer's batch)."""
+        self.store.upsert("llm_calls", [_row(rec) for rec in recs])
 
     def lookup(self, request_hash: str) -> CachedReply | None:
         """The newest successful reply to this exact request, from any run."""
@@ -107,6 +91,26 @@ class LlmCallRepo:
         if row is None:
             return None
         return CachedReply(call_id=row[0], response=row[1], tokens_in=row[2], tokens_out=row[3], cost=row[4])
+
+    def lookup_many(self, request_hashes: list[str]) -> dict[str, CachedReply]:
+        """``lookup`` of many requests in one query: hash → reply, for those that have one."""
+        if not request_hashes:
+            return {}
+        rows = (
+            self.store.cursor()
+            .execute(
+                "SELECT request_hash, id, response, tokens_in, tokens_out, cost FROM llm_calls "
+                "WHERE request_hash IN (SELECT unnest(?::VARCHAR[])) AND status = 'ok' "
+                "AND response IS NOT NULL "
+                "QUALIFY row_number() OVER (PARTITION BY request_hash ORDER BY created_at DESC) = 1",
+                [list(request_hashes)],
+            )
+            .fetchall()
+        )
+        return {
+            r[0]: CachedReply(call_id=r[1], response=r[2], tokens_in=r[3], tokens_out=r[4], cost=r[5])
+            for r in rows
+        }
 
     def calls(self, run_id: str | None = None, status: str | None = None) -> list[LlmCallRecord]:
         where, params = [], []
@@ -182,3 +186,27 @@ class LlmCallRepo:
             r[0]: (int(r[1]), None if r[3] else float(r[2] or 0.0))
             for r in self.store.cursor().execute(sql, [run_id]).fetchall()
         }
+
+
+def _row(rec: LlmCallRecord) -> dict[str, object]:
+    """The ``llm_calls`` row of one record."""
+    return {
+        "id": rec.id,
+        "request_hash": rec.request_hash,
+        "run_id": rec.run_id,
+        "shard_id": rec.shard_id,
+        "role": rec.role,
+        "model": rec.model,
+        "prompt_id": rec.prompt_id,
+        "prompt_version": rec.prompt_version,
+        "status": rec.status,
+        "response": rec.response,
+        "error": rec.error[:4000] if rec.error else rec.error,
+        "tokens_in": rec.tokens_in,
+        "tokens_out": rec.tokens_out,
+        "cost": rec.cost,
+        "cost_known": rec.cost_known,
+        "latency_s": rec.latency_s,
+        "attempts": rec.attempts,
+        "reasks": rec.reasks,
+    }

@@ -1,5 +1,5 @@
 """Load: (1) 10k model calls through ``ModelClient.map`` at concurrency 32 against a fake server that
-answers 10% of requests with 429; (2) one pipeline (explore → memory → synthesize → rollout → export)
+answers 10% of requests with 429; (2) one pipeline (explore → memory → synthesize → rollout)
 on 16 simulated devices with the latency model on. Prints wall time, throughput, exact row counts,
 peak requests in flight, devices leased, and peak RSS / open fds / threads (bounded: nothing grows
 with the work). The tests in tests/reliability/test_load.py are smaller variants of both.

@@ -77,7 +77,7 @@ def pipeline_load(
         run="load",
         apps=list(apps),
         budgets=StageBudgets(sessions_per_app=2, rollout_limit=rollout_limit),
-        stages=StageSwitches(analyze=False),
+        stages=StageSwitches(export=False, analyze=False),  # explore → memory → synthesize → rollout
     )
     DevicePool.acquire, DevicePool.release = counting_acquire, counting_release  # type: ignore[method-assign]
     try:

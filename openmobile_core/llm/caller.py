@@ -248,7 +248,7 @@ class ModelCaller:
     ) -> tuple[Any, CallInfo]:
         """``(parse(reply) or the reply text, info)``; raises ``ModelRequestError`` or ``ModelOutputError``.
 
-        ``durable=False`` (``ModelClient.map``) returns before the ledger row is committed; the
+        ``durable=False`` returns before the ledger row is committed (batched with others); the
         caller then flushes ``self.ledger`` before it hands results on."""
         endpoint = self.endpoint(ctx.role, cfg)
         key = self.request_key(ctx, cfg, messages)

@@ -214,7 +214,8 @@ class ModelClient:
         """``run`` over many inputs on a thread pool; results in input order, failures as ``Outcome.error``.
 
         Every item's ledger row is committed before this returns (rows are written in batches while
-        it runs); an item whose row could not be written fails with that error.
+        it runs: a model call's before its thread moves on, offline ones at the latest at the end);
+        an item whose row could not be written fails with that error.
         Only ``OpenMobileError``s are caught: anything else is a bug and propagates.
         """
         items = list(inputs)
@@ -243,7 +244,10 @@ class ModelClient:
                     items[index],
                     role=role,
                     use_cache=use_cache,
-                    durable=False,
+                    # A paid call waits for its row (committed in a batch with its neighbours'; the
+                    # spare threads keep the endpoint busy meanwhile), so a killed process loses no
+                    # paid call; an offline one only queues it (recomputed for free if lost).
+                    durable=not cfg.is_offline,
                     messages=formatted[index],
                 )
             except OpenMobileError as exc:

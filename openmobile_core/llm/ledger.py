@@ -2,9 +2,10 @@
 
 A DuckDB statement costs milliseconds whatever its size, so the writer batches: a finished call queues
 its row, and whichever thread finds no write under way becomes the writer and commits everything
-queued in one upsert, until the queue is empty. ``ModelClient.run`` waits until its own row is
-committed; ``ModelClient.map`` does not wait per item but flushes before it returns, so when either
-returns its rows are in the store (a process killed mid-map loses at most the rows of one batch).
+queued in one upsert, until the queue is empty (the others waiting find their rows written). A
+model call's thread waits for its row (``wait=True``): a killed process loses no paid call. Offline
+calls in ``ModelClient.map`` only queue theirs (written every ``BATCH_ROWS`` rows or ``BATCH_AGE_S``
+and flushed before ``map`` returns): losing one costs a free recomputation.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ from openmobile_core.store.llm_calls import CachedReply, LlmCallRecord, LlmCallR
 
 log = logging.getLogger("openmobile_core.llm")
 
-# A queued row waits for at most this many others or this long (whichever first) before a call that
-# does not wait writes the batch: the most a killed process can lose before its map returns.
+# A queued row that nobody waits for waits for at most this many others or this long (whichever
+# first) before the next call writes the batch.
 BATCH_ROWS = 32
 BATCH_AGE_S = 0.1
 

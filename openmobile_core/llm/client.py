@@ -214,8 +214,8 @@ class ModelClient:
         """``run`` over many inputs on a thread pool; results in input order, failures as ``Outcome.error``.
 
         Every item's ledger row is committed before this returns (rows are written in batches while
-        it runs: a model call's before its thread moves on, offline ones at the latest at the end);
-        an item whose row could not be written fails with that error.
+        it runs, each within ``ledger.BATCH_AGE_S`` of its call); an item whose row could not be
+        written fails with that error.
         Only ``OpenMobileError``s are caught: anything else is a bug and propagates.
         """
         items = list(inputs)
@@ -244,10 +244,10 @@ class ModelClient:
                     items[index],
                     role=role,
                     use_cache=use_cache,
-                    # A paid call waits for its row (committed in a batch with its neighbours'; the
-                    # spare threads keep the endpoint busy meanwhile), so a killed process loses no
-                    # paid call; an offline one only queues it (recomputed for free if lost).
-                    durable=not cfg.is_offline,
+                    # The row is queued, committed with its neighbours' within BATCH_AGE_S (or at the
+                    # flush below): waiting for it here measured 1.6x slower at concurrency 16 and 32.
+                    # A process killed meanwhile loses those rows, as it loses the calls in flight.
+                    durable=False,
                     messages=formatted[index],
                 )
             except OpenMobileError as exc:

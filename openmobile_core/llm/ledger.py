@@ -2,10 +2,11 @@
 
 A DuckDB statement costs milliseconds whatever its size, so the writer batches: a finished call queues
 its row, and whichever thread finds no write under way becomes the writer and commits everything
-queued in one upsert, until the queue is empty (the others waiting find their rows written). A
-model call's thread waits for its row (``wait=True``): a killed process loses no paid call. Offline
-calls in ``ModelClient.map`` only queue theirs (written every ``BATCH_ROWS`` rows or ``BATCH_AGE_S``
-and flushed before ``map`` returns): losing one costs a free recomputation.
+queued in one upsert, until the queue is empty (the others waiting find their rows written).
+``ModelClient.run`` waits for its row (``wait=True``). ``ModelClient.map`` only queues its items'
+rows (written once ``BATCH_ROWS`` rows or ``BATCH_AGE_S`` seconds have queued) and flushes before it
+returns: a process killed mid-map loses at most the last ``BATCH_AGE_S`` of finished calls' rows, next
+to the calls in flight that any design loses.
 """
 
 from __future__ import annotations

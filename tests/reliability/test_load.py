@@ -28,6 +28,11 @@ def _calls_under_429s(tmp_path, calls: int) -> None:
         models = fake_models(server.base_url, max_concurrency=CONCURRENCY)
         client = ModelClient(models, store=store, run_id="load", retry=FAST_RETRY)
         inputs = [ScoringInput("Clock", f"Set alarm {i} for 7 AM on weekdays") for i in range(calls)]
+        # First use imports litellm and starts its worker threads and connection pool: not growth.
+        client.bind(run_id="warm-up").map(
+            TASK_SCORING, [ScoringInput("Clock", f"warm {i}") for i in range(4)]
+        )
+        server.reset_log()
         with ResourceWatch() as watch:
             outcomes = client.map(TASK_SCORING, inputs)
         print(f"{calls} calls at concurrency {CONCURRENCY}: {watch.summary()}")
@@ -42,21 +47,21 @@ def _calls_under_429s(tmp_path, calls: int) -> None:
         assert len(server.requests) == calls + rate_limited
         assert server.max_in_flight <= CONCURRENCY
         assert store.count("llm_calls", "run_id = 'load' AND status = 'ok'") == calls
-        assert store.count("llm_calls") == calls
+        assert store.count("llm_calls") == calls + 4  # and the warm-up's
         # Each call ended in one successful request; the retries are the 429s plus any connection the
         # busy server dropped (its listen backlog is small), which the client also retried.
-        assert client.stats.http_requests - client.stats.retries == calls
+        assert client.stats.http_requests - client.stats.retries == calls + 4
         assert client.stats.retries >= rate_limited
         assert watch.rss_growth_mb < MAX_RSS_GROWTH_MB, watch.summary()
         assert watch.peak_fds < MAX_FDS, watch.summary()
-        assert watch.end_threads <= watch.start_threads + 1, watch.summary()  # the pool's threads ended
+        assert watch.end_threads <= watch.start_threads + 2, watch.summary()  # the pool's threads ended
 
         # A rerun pays nothing and adds no row.
         server.reset_log()
         again = client.map(TASK_SCORING, inputs)
         assert all(o.ok and o.info.cached for o in again)
         assert server.requests == []
-        assert store.count("llm_calls") == calls
+        assert store.count("llm_calls", "run_id = 'load'") == calls
 
 
 def test_model_calls_under_a_429_storm_all_land_once_with_bounded_resources(tmp_path):

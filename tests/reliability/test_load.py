@@ -20,6 +20,7 @@ CONCURRENCY = 32
 MAX_RSS_GROWTH_MB = 500
 MAX_FDS = 200
 MAX_PIPELINE_RSS_MB = 2000
+WARM_UP = 2 * CONCURRENCY
 
 
 def _calls_under_429s(tmp_path, calls: int) -> None:
@@ -28,9 +29,10 @@ def _calls_under_429s(tmp_path, calls: int) -> None:
         models = fake_models(server.base_url, max_concurrency=CONCURRENCY)
         client = ModelClient(models, store=store, run_id="load", retry=FAST_RETRY)
         inputs = [ScoringInput("Clock", f"Set alarm {i} for 7 AM on weekdays") for i in range(calls)]
-        # First use imports litellm and starts its worker threads and connection pool: not growth.
+        # First use imports litellm and grows its worker threads, the connection pool and the fake
+        # server's thread per kept-alive connection to their steady size: not growth.
         client.bind(run_id="warm-up").map(
-            TASK_SCORING, [ScoringInput("Clock", f"warm {i}") for i in range(4)]
+            TASK_SCORING, [ScoringInput("Clock", f"warm {i}") for i in range(WARM_UP)]
         )
         server.reset_log()
         with ResourceWatch() as watch:
@@ -47,14 +49,15 @@ def _calls_under_429s(tmp_path, calls: int) -> None:
         assert len(server.requests) == calls + rate_limited
         assert server.max_in_flight <= CONCURRENCY
         assert store.count("llm_calls", "run_id = 'load' AND status = 'ok'") == calls
-        assert store.count("llm_calls") == calls + 4  # and the warm-up's
+        assert store.count("llm_calls") == calls + WARM_UP  # and the warm-up's
         # Each call ended in one successful request; the retries are the 429s plus any connection the
         # busy server dropped (its listen backlog is small), which the client also retried.
-        assert client.stats.http_requests - client.stats.retries == calls + 4
+        assert client.stats.http_requests - client.stats.retries == calls + WARM_UP
         assert client.stats.retries >= rate_limited
         assert watch.rss_growth_mb < MAX_RSS_GROWTH_MB, watch.summary()
         assert watch.peak_fds < MAX_FDS, watch.summary()
-        assert watch.end_threads <= watch.start_threads + 2, watch.summary()  # the pool's threads ended
+        # The map's own threads ended; litellm's and the server's stay at their steady size (± a few).
+        assert watch.end_threads <= watch.start_threads + 4, watch.summary()
 
         # A rerun pays nothing and adds no row.
         server.reset_log()

@@ -214,8 +214,7 @@ class ModelClient:
         """``run`` over many inputs on a thread pool; results in input order, failures as ``Outcome.error``.
 
         Every item's ledger row is committed before this returns (rows are written in batches while
-        it runs, each within ``ledger.BATCH_AGE_S`` of its call); an item whose row could not be
-        written fails with that error.
+        it runs, ``llm/ledger.py``); an item whose row could not be written fails with that error.
         Only ``OpenMobileError``s are caught: anything else is a bug and propagates.
         """
         items = list(inputs)
@@ -244,9 +243,9 @@ class ModelClient:
                     items[index],
                     role=role,
                     use_cache=use_cache,
-                    # The row is queued, committed with its neighbours' within BATCH_AGE_S (or at the
-                    # flush below): waiting for it here measured 1.6x slower at concurrency 16 and 32.
-                    # A process killed meanwhile loses those rows, as it loses the calls in flight.
+                    # The row is queued and committed with its neighbours' (or at the flush below):
+                    # waiting for it here measured 1.6x slower at concurrency 16 and 32. A process
+                    # killed meanwhile loses the queued rows, as it loses the calls in flight.
                     durable=False,
                     messages=formatted[index],
                 )

@@ -4,9 +4,9 @@ A DuckDB statement costs milliseconds whatever its size, so the writer batches: 
 its row, and whichever thread finds no write under way becomes the writer and commits everything
 queued in one upsert, until the queue is empty (the others waiting find their rows written).
 ``ModelClient.run`` waits for its row (``wait=True``). ``ModelClient.map`` only queues its items'
-rows (written once ``BATCH_ROWS`` rows or ``BATCH_AGE_S`` seconds have queued) and flushes before it
-returns: a process killed mid-map loses at most the last ``BATCH_AGE_S`` of finished calls' rows, next
-to the calls in flight that any design loses.
+rows (the first call to finish once ``BATCH_ROWS`` rows or ``BATCH_AGE_S`` seconds have queued
+writes the batch) and flushes before it returns: a process killed mid-map loses the rows of the calls
+finished since the last batch, next to the calls in flight that any design loses.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from openmobile_core.store.llm_calls import CachedReply, LlmCallRecord, LlmCallR
 
 log = logging.getLogger("openmobile_core.llm")
 
-# A queued row that nobody waits for waits for at most this many others or this long (whichever
-# first) before the next call writes the batch.
+# A batch nobody waits for is written by the first call to finish once it holds this many rows or its
+# oldest row is this old.
 BATCH_ROWS = 32
 BATCH_AGE_S = 0.1
 
@@ -30,7 +30,7 @@ class Ledger:
 
     def __init__(self, repo: LlmCallRepo | None) -> None:
         self.repo = repo
-        self._lock = threading.Lock()  # guards the three tables below
+        self._lock = threading.Lock()  # guards every attribute below but ``_writing``
         self._writing = threading.Lock()  # held by the one thread committing a batch
         self._queue: list[LlmCallRecord] = []
         self._queued_at = 0.0  # monotonic time the oldest queued row was queued

@@ -76,14 +76,31 @@ class Faults:
 
     rate_429: float = 0.0
     rate_500: float = 0.0
-    rate_malformed: float = 0.0  # truncated JSON or prose instead of JSON, half each
+    rate_malformed: float = 0.0  # a reply of one of ``malformed_kinds``, picked evenly
     rate_slow: float = 0.0
-    retry_after: str = "0"
+    retry_after: str | None = "0"  # None: a 429 without a Retry-After header
     retry_after_ms: str | None = "5"
     slow_seconds: float = 2.0
     max_errors_per_body: int = 2  # 429/500/slow answers to one exact body before it succeeds
     max_malformed_per_conversation: int = 1
     seed: int = 0
+    # truncated: the answer cut to 2/3; prose: no JSON at all; empty: an empty message;
+    # wrong_shape: ``wrong_shape`` (valid JSON no prompt's schema accepts) instead of the answer.
+    malformed_kinds: tuple[str, ...] = ("truncated", "prose")
+    wrong_shape: str = '{"unexpected": "shape"}'
+    # False: every attempt is drawn afresh, so the caps decide how many fail. True: a request drawn
+    # faulty stays faulty up to the caps (429/500/slow: its body; malformed: its conversation), so
+    # some requests fail every retry and re-ask while the others never fail (an item-level outage).
+    sticky: bool = False
+
+
+def opening(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The messages before the first assistant turn: what every ask of one conversation shares (a
+    re-ask appends the unusable reply and a follow-up; a prompt may or may not have a system turn)."""
+    for i, message in enumerate(messages):
+        if message.get("role") == "assistant":
+            return messages[:i]
+    return messages
 
 
 def _draw(seed: int, *parts: object) -> float:
@@ -111,6 +128,9 @@ class FakeOpenAIServer:
         self.model = model
         self.requests: list[RecordedRequest] = []
         self.fault_log: list[str] = []
+        # chat completions answered, by kind: "ok" (the responder's answer as given, the calls a
+        # client pays for and keeps) or the fault injected ("429", "500", "slow", "prose", …)
+        self.served: Counter[str] = Counter()
         self.in_flight = 0
         self.max_in_flight = 0
         self._scripted: list[Reply] = []
@@ -157,39 +177,49 @@ class FakeOpenAIServer:
         with self._lock:
             self.requests.clear()
             self.fault_log.clear()
+            self.served.clear()
             self.max_in_flight = 0
+
+    def reset_faults(self, faults: Faults | None = None) -> None:
+        """New fault settings with fresh per-body and per-conversation counts (a new storm), and an
+        empty log: what one run of a stage sees."""
+        with self._lock:
+            self.faults = faults or Faults()
+            self._body_seen.clear()
+            self._bad_per_conversation.clear()
+        self.reset_log()
 
     # request handling ---------------------------------------------------------------------------
     def _decide(self, request: RecordedRequest, raw: bytes) -> Reply:
         f = self.faults
         body_key = hashlib.sha256(raw).hexdigest()
-        conversation = json.dumps(request.messages[:2], sort_keys=True)
+        conversation = json.dumps(opening(request.messages), sort_keys=True)
         conv_key = hashlib.sha256(conversation.encode()).hexdigest()
         with self._lock:
             if self._scripted:
                 return self._scripted.pop(0)
             seen = self._body_seen[body_key]
             self._body_seen[body_key] += 1
+            nth = 0 if f.sticky else seen
             if seen < f.max_errors_per_body:
-                if _draw(f.seed, body_key, seen, "429") < f.rate_429:
-                    self.fault_log.append("429")
-                    headers = {"Retry-After": f.retry_after}
-                    if f.retry_after_ms is not None:
-                        headers["retry-after-ms"] = f.retry_after_ms
-                    return Reply(status=429, headers=headers, body=_error_body("rate limited", 429))
-                if _draw(f.seed, body_key, seen, "500") < f.rate_500:
-                    self.fault_log.append("500")
-                    return Reply(status=500, body=_error_body("internal error", 500))
-                if _draw(f.seed, body_key, seen, "slow") < f.rate_slow:
-                    self.fault_log.append("slow")
-                    return Reply(content='{"ok": true}', delay=f.slow_seconds)
+                if _draw(f.seed, body_key, nth, "429") < f.rate_429:
+                    limited = Reply(
+                        status=429, headers=self._retry_headers(), body=_error_body("rate limited", 429)
+                    )
+                    return self._fault("429", limited)
+                if _draw(f.seed, body_key, nth, "500") < f.rate_500:
+                    return self._fault("500", Reply(status=500, body=_error_body("internal error", 500)))
+                if _draw(f.seed, body_key, nth, "slow") < f.rate_slow:
+                    return self._fault("slow", Reply(content='{"ok": true}', delay=f.slow_seconds))
             malformed = None
+            bad_key = conv_key if f.sticky else body_key
             if (
                 self._bad_per_conversation[conv_key] < f.max_malformed_per_conversation
-                and _draw(f.seed, body_key, "bad") < f.rate_malformed
+                and _draw(f.seed, bad_key, "bad") < f.rate_malformed
             ):
                 self._bad_per_conversation[conv_key] += 1
-                malformed = "truncated" if _draw(f.seed, body_key, "kind") < 0.5 else "prose"
+                kinds = f.malformed_kinds
+                malformed = kinds[min(int(_draw(f.seed, body_key, "kind") * len(kinds)), len(kinds) - 1)]
                 self.fault_log.append(malformed)
         answer = self.responder(request)
         reply = answer if isinstance(answer, Reply) else Reply(content=answer)
@@ -197,7 +227,27 @@ class FakeOpenAIServer:
             reply = Reply(content=reply.content[: max(1, len(reply.content) * 2 // 3)])
         elif malformed == "prose":
             reply = Reply(content="Sure! I looked at the screen carefully and everything seems fine to me.")
+        elif malformed == "empty":
+            reply = Reply(content="")
+        elif malformed == "wrong_shape":
+            reply = Reply(content=f.wrong_shape)
+        with self._lock:
+            self.served[malformed or ("ok" if reply.status == 200 else str(reply.status))] += 1
         return reply
+
+    def _fault(self, kind: str, reply: Reply) -> Reply:
+        """Log and count an injected fault (the caller holds the lock)."""
+        self.fault_log.append(kind)
+        self.served[kind] += 1
+        return reply
+
+    def _retry_headers(self) -> dict[str, str]:
+        headers = {}
+        if self.faults.retry_after is not None:
+            headers["Retry-After"] = self.faults.retry_after
+        if self.faults.retry_after_ms is not None:
+            headers["retry-after-ms"] = self.faults.retry_after_ms
+        return headers
 
     def _handler_class(self) -> type[BaseHTTPRequestHandler]:
         server = self

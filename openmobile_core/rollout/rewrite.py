@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 
 from PIL import Image, ImageDraw
 
-from openmobile_core.errors import ImageDecodeError, OpenMobileError
+from openmobile_core.errors import ImageDecodeError, OpenMobileError, is_transient
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.llm.prompts.reasoning_rewrite import REASONING_REWRITE, RewriteInput
 from openmobile_core.store.records.producer import Producer
@@ -34,11 +34,17 @@ class RewriteBatch(list[Rewrite]):
     ``skipped`` (already rewritten by the current producer) and ``failed`` (their errors in ``errors``)."""
 
     def __init__(
-        self, items: Sequence[Rewrite] = (), *, skipped: int = 0, errors: Sequence[str] = ()
+        self,
+        items: Sequence[Rewrite] = (),
+        *,
+        skipped: int = 0,
+        errors: Sequence[str] = (),
+        transient: int = 0,
     ) -> None:
         super().__init__(items)
         self.skipped = skipped
         self.errors = tuple(errors)
+        self.transient = transient  # how many of ``errors`` a later retry may heal (rate limit, 5xx, …)
 
     @property
     def failed(self) -> int:
@@ -130,12 +136,14 @@ def rewrite_steps(
         return RewriteBatch(skipped=skipped)
     histories = _histories(todo, context or steps)
     errors: list[str] = []
+    transient = 0
     ready: list[tuple[StepRecord, RewriteInput]] = []
     for s in todo:
         try:
             marked = mark_action(screenshots(s.screenshot_sha), s.action)
         except OpenMobileError as exc:  # a missing or unreadable screenshot fails this step only
-            errors.append(f"{s.id}: {exc}")
+            errors.append(f"{s.id}: {type(exc).__name__}: {exc}")
+            transient += is_transient(exc)
             continue
         inputs = RewriteInput(
             instruction=instruction,
@@ -151,9 +159,10 @@ def rewrite_steps(
     outcomes = client.map(REASONING_REWRITE, [i for _, i in ready])
     for (step, _), outcome in zip(ready, outcomes, strict=True):
         if outcome.error is not None or outcome.value is None or outcome.info is None:
-            errors.append(f"{step.id}: {outcome.error}")
+            errors.append(f"{step.id}: {type(outcome.error).__name__}: {outcome.error}")
+            transient += is_transient(outcome.error)
             continue
         done.append((step.id, outcome.value.thinking, outcome.value.conclusion, outcome.info.producer))
     if errors:
         log.warning("reasoning rewrite failed for %d of %d steps: %s", len(errors), len(todo), errors[0])
-    return RewriteBatch(done, skipped=skipped, errors=errors)
+    return RewriteBatch(done, skipped=skipped, errors=errors, transient=transient)

@@ -4,7 +4,10 @@ reasoning of the steps that become training samples.
 
 Idempotent: a task with a done trajectory for (strategy, round) is skipped (unless ``redo``), a step
 already rewritten is not rewritten again, and ids are deterministic, so a rerun after a kill writes
-the same rows as an uninterrupted run.
+the same rows as an uninterrupted run. Episodes that ended on a reply that never validated (stored as
+``failed`` trajectories) and sample steps whose rewrite failed fail the shard after everything else is
+done, so that ``rerun --failed`` plays and rewrites just those; its error is transient only when some
+failure was.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from typing import Any
 
 from openmobile_core.config import RolloutConfig
 from openmobile_core.device.base import Device
-from openmobile_core.errors import ConfigError
+from openmobile_core.errors import ConfigError, ModelError
 from openmobile_core.llm.client import ModelClient
 from openmobile_core.rollout.backends import episode_backends
 from openmobile_core.rollout.episode import EpisodeOutcome, play_episode
@@ -81,7 +84,10 @@ def rollout_tasks(
         written.append(
             _roll_one(store, repo, client, device, task, app_label, run_id, config, stable_timeout)
         )
-    rewritten, rewrite_failed = _rewrite_samples(client, store, repo, run_id, [t.id for t in tasks], config)
+    rewritten, rewrite_errors, rewrite_transient = _rewrite_samples(
+        client, store, repo, run_id, [t.id for t in tasks], config
+    )
+    _raise_failures(app, written, rewrite_errors, rewrite_transient)
     costs = [t.cost for t in written]
     return RolloutShardResult(
         app=app,
@@ -96,8 +102,24 @@ def rollout_tasks(
         interventions=sum(t.interventions for t in written),
         cost=None if any(c is None for c in costs) else float(sum(c for c in costs if c is not None)),
         rewritten=rewritten,
-        rewrite_failed=rewrite_failed,
+        rewrite_failed=len(rewrite_errors),
     )
+
+
+def _raise_failures(
+    app: str, written: Sequence[TrajectoryRecord], rewrite_errors: Sequence[str], rewrite_transient: int
+) -> None:
+    """Fail the shard for its failed episodes and rewrites, or the shard would count as done and
+    ``rerun --failed`` would never redo them (a failed episode is permanent: its reply never validated)."""
+    episodes = [f"{t.task_id}: {t.error}" for t in written if t.status == "failed"]
+    if episodes or rewrite_errors:
+        first = (episodes or list(rewrite_errors))[0]
+        raise ModelError(
+            f"rollout of {app}: {len(episodes)} episode(s) ended on a reply that never validated and "
+            f"{len(rewrite_errors)} sample step(s) could not be rewritten, {rewrite_transient} of them "
+            f"transiently (first: {first[:500]})",
+            transient=rewrite_transient > 0,
+        )
 
 
 def _load(repo: TaskRepo, run_id: str, app: str, task_ids: Sequence[str]) -> list[TaskRecord]:
@@ -230,13 +252,14 @@ def _rewrite_samples(
     run_id: str,
     task_ids: Sequence[str],
     config: RolloutConfig,
-) -> tuple[int, int]:
+) -> tuple[int, list[str], int]:
     """Rewrite the reasoning of sample steps not rewritten yet (a rerun rewrites nothing twice):
-    (rewritten, failed)."""
+    (rewritten, the failures' errors, how many of them were transient)."""
     if not config.rewrite_reasoning:
-        return 0, 0
+        return 0, [], 0
     wanted = set(task_ids)
-    total = failed = 0
+    total = transient = 0
+    errors: list[str] = []
     for trajectory in repo.trajectories(run_id, strategy=config.strategy, round=config.round):
         if trajectory.task_id not in wanted:
             continue
@@ -248,8 +271,9 @@ def _rewrite_samples(
         rewrites = rewrite_steps(client, trajectory.instruction, samples, _screenshot(store), context=steps)
         repo.set_rewrites(rewrites)
         total += len(rewrites)
-        failed += rewrites.failed
-    return total, failed
+        errors += rewrites.errors
+        transient += rewrites.transient
+    return total, errors, transient
 
 
 def _screenshot(store: Store):

@@ -88,10 +88,13 @@ class Faults:
     # wrong_shape: ``wrong_shape`` (valid JSON no prompt's schema accepts) instead of the answer.
     malformed_kinds: tuple[str, ...] = ("truncated", "prose")
     wrong_shape: str = '{"unexpected": "shape"}'
-    # False: every attempt is drawn afresh, so the caps decide how many fail. True: a request drawn
-    # faulty stays faulty up to the caps (429/500/slow: its body; malformed: its conversation), so
-    # some requests fail every retry and re-ask while the others never fail (an item-level outage).
+    # False: every attempt is drawn afresh, so the caps decide how many fail. True: a request is
+    # doomed or spared for good (429/500/slow: by its body; malformed: by its conversation), and the
+    # doomed are every ``sticky_every``-th distinct one in arrival order (with a non-zero rate for the
+    # fault), so some items fail every retry and re-ask up to the caps and the others never fail,
+    # whatever the data: an item-level outage.
     sticky: bool = False
+    sticky_every: int = 2
 
 
 def opening(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -137,6 +140,7 @@ class FakeOpenAIServer:
         self._lock = threading.Lock()
         self._body_seen: Counter[str] = Counter()
         self._bad_per_conversation: Counter[str] = Counter()
+        self._arrival: dict[str, int] = {}  # sticky faults: body or conversation → its arrival rank
         self._stopping = threading.Event()
         self._httpd = ThreadingHTTPServer(("127.0.0.1", 0), self._handler_class())
         self._httpd.daemon_threads = True
@@ -187,6 +191,7 @@ class FakeOpenAIServer:
             self.faults = faults or Faults()
             self._body_seen.clear()
             self._bad_per_conversation.clear()
+            self._arrival.clear()
         self.reset_log()
 
     # request handling ---------------------------------------------------------------------------
@@ -200,22 +205,26 @@ class FakeOpenAIServer:
                 return self._scripted.pop(0)
             seen = self._body_seen[body_key]
             self._body_seen[body_key] += 1
-            nth = 0 if f.sticky else seen
+
+            def hit(rate: float, key: str, *parts: object) -> bool:
+                if f.sticky:
+                    rank = self._arrival.setdefault(key, len(self._arrival) + 1)
+                    return rate > 0 and rank % f.sticky_every == 0
+                return _draw(f.seed, key, *parts) < rate
+
             if seen < f.max_errors_per_body:
-                if _draw(f.seed, body_key, nth, "429") < f.rate_429:
+                if hit(f.rate_429, body_key, seen, "429"):
                     limited = Reply(
                         status=429, headers=self._retry_headers(), body=_error_body("rate limited", 429)
                     )
                     return self._fault("429", limited)
-                if _draw(f.seed, body_key, nth, "500") < f.rate_500:
+                if hit(f.rate_500, body_key, seen, "500"):
                     return self._fault("500", Reply(status=500, body=_error_body("internal error", 500)))
-                if _draw(f.seed, body_key, nth, "slow") < f.rate_slow:
+                if hit(f.rate_slow, body_key, seen, "slow"):
                     return self._fault("slow", Reply(content='{"ok": true}', delay=f.slow_seconds))
             malformed = None
-            bad_key = conv_key if f.sticky else body_key
-            if (
-                self._bad_per_conversation[conv_key] < f.max_malformed_per_conversation
-                and _draw(f.seed, bad_key, "bad") < f.rate_malformed
+            if self._bad_per_conversation[conv_key] < f.max_malformed_per_conversation and hit(
+                f.rate_malformed, conv_key if f.sticky else body_key, "bad"
             ):
                 self._bad_per_conversation[conv_key] += 1
                 kinds = f.malformed_kinds

@@ -7,6 +7,7 @@ twice; and the model client's backoff and concurrency bound under a storm."""
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import re
 import shutil
@@ -34,7 +35,7 @@ from openmobile_core.store.tasks import TaskRepo
 from openmobile_core.ui.actions import Action
 from tasks.runtime import close_all
 from tests.fakes.llm import scores_reply
-from tests.fakes.openai_server import Faults, FakeOpenAIServer, RecordedRequest, opening
+from tests.fakes.openai_server import FakeOpenAIServer, Faults, RecordedRequest, opening
 from tests.reliability.datadiff import diff_data_dirs
 
 pytestmark = [pytest.mark.prefect, pytest.mark.slow, pytest.mark.network]
@@ -66,9 +67,9 @@ SERVED_AS = {"429_retry_after": "429", "429_bare": "429", "500": "500", "timeout
 
 def faults_for(kind: str, *, beyond_budget: bool) -> Faults:
     """Within budget: every request meets the fault, as many times as the client may retry or
-    re-ask, and heals. Beyond it: a seeded half of the requests meet it on every retry or re-ask
-    (sticky) and fail; the others never do."""
-    rate = 0.5 if beyond_budget else 1.0
+    re-ask, and heals. Beyond it: every second distinct request meets it on every retry or re-ask
+    (sticky) and fails; the others never do."""
+    rate = 1.0
     common: dict[str, Any] = {"sticky": beyond_budget, "seed": 17, "retry_after_ms": None}
     if kind in SERVED_AS:
         knobs: dict[str, Any] = {"max_errors_per_body": ATTEMPTS if beyond_budget else MAX_RETRIES}
@@ -122,12 +123,17 @@ def route(request: RecordedRequest) -> str:
         )  # fmt: skip
     if role == "judge":
         if "reasonableness" in text:
-            return json.dumps({"complexity": 1 + int(d[:2], 16) % 5, "clarity": 5, "reasonableness": 5, "reason": d[:8]})
+            return json.dumps(
+                {"complexity": 1 + int(d[:2], 16) % 5, "clarity": 5, "reasonableness": 5, "reason": d[:8]}
+            )
         return json.dumps({"success": True, "reason": f"looks done {d[:6]}"})
     if role == "monitor":
-        return json.dumps({"deviated": True, "reason": f"The agent only waited ({d[:6]}).", "summary": "waited"})
+        return json.dumps(
+            {"deviated": True, "reason": f"The agent only waited ({d[:6]}).", "summary": "waited"}
+        )
     if role == "rewriter":
-        return json.dumps({"thinking": f"I should finish now ({d[:6]}).", "conclusion": "Finish the task."})
+        thinking = " ".join([f"The screen shows what the task needs ({d[:6]}), so finishing is right."] * 10)
+        return json.dumps({"thinking": thinking, "conclusion": "Finish the task."})  # 110 words
     if role == "learner":
         return assistant_text("Let the screen settle.", "Wait", Action.wait(1))
     if role == "expert":
@@ -258,7 +264,9 @@ def item_errors(data_dir: Path, stage: str) -> list[tuple[str, bool | None]]:
                 for s in TaskRepo(store).sources(RUN, APP, "memory").values()
                 if s.status == "failed"
             ]
-        return [(t.error or "", None) for t in TrajectoryRepo(store).trajectories(RUN) if t.status == "failed"]
+        return [
+            (t.error or "", None) for t in TrajectoryRepo(store).trajectories(RUN) if t.status == "failed"
+        ]
 
 
 def stage_shard(data_dir: Path, stage: str):
@@ -323,7 +331,9 @@ def test_model_fault_cell(chain, tmp_path, stage, kind, beyond_budget):
         assert {c.status for c in calls} == ({"error"} if transient else {"invalid"})
         per_call = ATTEMPTS if transient else ASKS
         counts = bodies if transient else conversations
-        assert set(counts.values()) <= {1, per_call} and sum(n == per_call for n in counts.values()) == len(calls)
+        assert set(counts.values()) <= {1, per_call} and sum(n == per_call for n in counts.values()) == len(
+            calls
+        )
         shard = stage_shard(data_dir, stage)
         assert shard.status == "failed" and error_class in (shard.last_error or ""), shard
         items = item_errors(data_dir, stage)
@@ -363,7 +373,7 @@ def _client(server: FakeOpenAIServer, store: Store, retry: RetryPolicy, **cfg: A
 
 def _gaps(server: FakeOpenAIServer) -> list[float]:
     at = [r.at for r in chat_requests(server)]
-    return [b - a for a, b in zip(at, at[1:])]
+    return [b - a for a, b in itertools.pairwise(at)]
 
 
 def test_429_without_retry_after_backs_off_exponentially_per_retry_config(data_dir, caplog):
@@ -424,7 +434,9 @@ def test_route_answers_a_reask_as_its_first_ask():
         [{"role": "system", "content": "s"}, {"role": "user", "content": "u reasonableness"}],
         [{"role": "user", "content": "u"}],
     ):
-        first = RecordedRequest("/v1/chat/completions", {}, {"model": "judge", "messages": opening_messages}, 0)
+        first = RecordedRequest(
+            "/v1/chat/completions", {}, {"model": "judge", "messages": opening_messages}, 0
+        )
         reask = RecordedRequest(
             "/v1/chat/completions",
             {},

@@ -341,7 +341,8 @@ class ModelCaller:
                 reply = self._send(endpoint, cfg, wire, tally)
             except ModelRequestError as exc:
                 self.counters.add("failures")
-                finish("error", last_text, str(exc))
+                # The typed kind first (ModelRateLimitError, ModelTimeoutError, …), as item errors say it.
+                finish("error", last_text, f"{type(exc).__name__}: {exc}")
                 raise
             last_text = reply.text
             if parse is None:

@@ -207,9 +207,11 @@ class FakeOpenAIServer:
             self._body_seen[body_key] += 1
 
             def hit(rate: float, key: str, *parts: object) -> bool:
-                if f.sticky:
+                if rate <= 0:
+                    return False
+                if f.sticky:  # ranks count only the keys of the faults that are on
                     rank = self._arrival.setdefault(key, len(self._arrival) + 1)
-                    return rate > 0 and rank % f.sticky_every == 0
+                    return rank % f.sticky_every == 0
                 return _draw(f.seed, key, *parts) < rate
 
             if seen < f.max_errors_per_body:

@@ -75,10 +75,18 @@ class CallInfo:
     reasks: int
     offline: bool = False  # answered by the offline backend, not a model
     call_id: str | None = None  # the llm_calls row (the original one on a cache hit); None: no ledger
+    original_cost: float | None = None  # on a cache hit: what the reply cost when it was paid for
 
     @property
     def cost_known(self) -> bool:
         return self.cost is not None
+
+    @property
+    def output_cost(self) -> float | None:
+        """What producing this output cost: ``cost``, or the original call's on a cache hit (``cost``
+        is what this call paid: 0). Stored output records this, so a rerun that reuses a cached
+        reply stores the cost an uninterrupted run would."""
+        return self.original_cost if self.cached else self.cost
 
     @property
     def producer(self) -> Producer:
@@ -270,6 +278,7 @@ class ModelCaller:
                             attempts=0,
                             reasks=0,
                             call_id=hit.call_id,
+                            original_cost=hit.cost,
                         )
                         return value, info
             return self._ask(ctx, cfg, endpoint, key, messages, parse, reask)

@@ -62,7 +62,7 @@ class ModelPolicy:
             raw_response=out.raw,
             call_ids=_call_ids(info),
             latency_s=info.latency_s,
-            cost=info.cost,
+            cost=info.output_cost,
         )
 
 
@@ -85,7 +85,9 @@ class ModelMonitor:
         result = self.client.run_detailed(MONITOR, inputs)
         verdict, info = result.value, result.info
         record = MonitorRecord(verdict.deviated, verdict.reason, verdict.summary, info.producer)
-        return MonitorOutcome(record, call_ids=_call_ids(info), latency_s=info.latency_s, cost=info.cost)
+        return MonitorOutcome(
+            record, call_ids=_call_ids(info), latency_s=info.latency_s, cost=info.output_cost
+        )
 
 
 def judge_success(
@@ -117,4 +119,4 @@ def judge_success(
     )
     result = client.run_detailed(SUCCESS_JUDGE, inputs)
     info = result.info
-    return result.value.success, info.producer, _call_ids(info), info.cost
+    return result.value.success, info.producer, _call_ids(info), info.output_cost

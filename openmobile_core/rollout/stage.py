@@ -180,6 +180,7 @@ def _roll_one(
         success_source=config.success_source,
         ended_with=outcome.ended_with,
         final_hierarchy_xml=outcome.final.hierarchy,
+        judge=outcome.status != "failed",
     )
     trajectory = _trajectory(tid, run_id, task, config, outcome, verdict, models)
     repo.replace(trajectory, outcome.steps)

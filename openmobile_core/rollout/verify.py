@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from openmobile_core.device.base import Device
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.llm.client import ModelClient
+from openmobile_core.llm.prompts.success_judge import SUCCESS_JUDGE
 from openmobile_core.rollout.model_policy import judge_success
 from openmobile_core.rollout.policy import EpisodeTask
 from openmobile_core.sim.checks import holds
@@ -78,10 +79,21 @@ def verify(
     success_source: str,
     ended_with: str = "",
     final_hierarchy_xml: str = "",
+    judge: bool = True,
 ) -> Verdict:
     """Every signal of one finished episode, read off the device's final state (call before the
-    device plays anything else)."""
+    device plays anything else). ``judge=False`` (a failed episode, which a rerun plays again) asks
+    no judge: a verdict on it would be paid for and thrown away; it is not judged and not a success."""
     verified = checks_verdict(device, task.goal, answer)
+    if not judge:
+        return Verdict(
+            claimed=claimed,
+            verified=verified,
+            judged=False,
+            source=choose_source(success_source, verified is not None),
+            success=False,
+            judge_producer=client.producer(SUCCESS_JUDGE),
+        )
     judged, producer, call_ids, cost = judge_success(
         client,
         task,

@@ -311,7 +311,10 @@ def test_model_fault_cell(chain, tmp_path, stage, kind, beyond_budget):
     bodies = Counter(json.dumps(r.body, sort_keys=True) for r in chat_requests(server))
     conversations = Counter(_digest(r) for r in chat_requests(server))
     assert faulty[served_as] > 0, f"the fault never happened: {dict(faulty)}"
-    assert server.max_in_flight <= CONCURRENCY
+    if kind != "timeout":
+        # A request the client gave up on (a timeout) still occupies the server until it answers;
+        # the client's bound is on the requests it waits for (see the storm test below).
+        assert server.max_in_flight <= CONCURRENCY, server.max_in_flight
 
     if not beyond_budget:
         # Every request met the fault as often as the budget allows, and every call healed in it.

@@ -236,7 +236,6 @@ def chain(tmp_path_factory, prefect_server):
         chain = Chain(server)
         config = settings_for(work, server.base_url)
         for stage in STAGES:
-            t0 = time.monotonic()
             chain.before[stage] = shutil.copytree(work, root / f"before-{stage}")
             server.reset_faults()
             summary = run_stage(stage, config)
@@ -245,7 +244,6 @@ def chain(tmp_path_factory, prefect_server):
             chain.requests[stage] = len(chat_requests(server))
             assert chain.requests[stage] == chain.paid[stage] > 0  # a clean run: no retry, no re-ask
             chain.after[stage] = shutil.copytree(work, root / f"after-{stage}")
-            print(f"TIMING {stage} {time.monotonic() - t0:.1f}s")
         yield chain
     close_all()
 

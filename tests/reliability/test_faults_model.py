@@ -283,9 +283,9 @@ def failed_calls(data_dir: Path, roles: tuple[str, ...]):
 # --- the cells -------------------------------------------------------------------------------------
 KINDS = tuple(KIND_ERROR)
 CELLS = [(stage, kind, beyond) for stage in STAGES for kind in KINDS for beyond in (False, True)]
-# The default run: one seeded cell per stage, covering a transient storm, a permanent reply fault and
-# a healed one; `pytest --exhaustive` runs all 42.
-DEFAULT = {("memory", "429_bare", True), ("synthesize", "prose", True), ("rollout", "500", False)}
+# The default run: one cell per stage, covering a transient storm past its budget, a healed one and
+# a permanent reply fault (the rollout cell guards the three rollout fixes); `--exhaustive` runs all 42.
+DEFAULT = {("memory", "429_bare", True), ("synthesize", "500", False), ("rollout", "prose", True)}
 
 
 def _cell_params():

@@ -209,41 +209,49 @@ def chat_requests(server: FakeOpenAIServer) -> list[RecordedRequest]:
 
 @dataclass
 class Chain:
-    """Data dir snapshots of one clean run: ``before[stage]`` is the data a stage starts from,
-    ``after[stage]`` what it ends with; ``paid[stage]`` the completions it was answered."""
+    """Data dir snapshots of one clean run, built stage by stage as cells need them (a memory cell
+    needs no synthesize or rollout): ``before[stage]`` is the data a stage starts from, ``after[stage]``
+    what it ends with; ``paid[stage]`` the completions it was answered."""
 
     server: FakeOpenAIServer
+    root: Path
     before: dict[str, Path] = field(default_factory=dict)
     after: dict[str, Path] = field(default_factory=dict)
     paid: dict[str, int] = field(default_factory=dict)
-    requests: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def work(self) -> Path:
+        return self.root / "work"
+
+    def ready(self, stage: str) -> None:
+        """Run the clean chain up to ``stage`` (once)."""
+        config = settings_for(self.work, self.server.base_url)
+        for step in STAGES[: STAGES.index(stage) + 1]:
+            if step in self.after:
+                continue
+            self.before[step] = shutil.copytree(self.work, self.root / f"before-{step}")
+            self.server.reset_faults()
+            summary = run_stage(step, config)
+            assert not summary["failed"] and APP in summary["done"], summary
+            self.paid[step] = self.server.served["ok"]
+            assert len(chat_requests(self.server)) == self.paid[step] > 0  # clean: no retry, no re-ask
+            self.after[step] = shutil.copytree(self.work, self.root / f"after-{step}")
 
 
 @pytest.fixture(scope="module")
 def chain(tmp_path_factory, prefect_server):
-    """Explore one app offline, then memory → synthesize → rollout with every role a model on one
-    fake server (one server: its address is part of every request hash and shard's params)."""
+    """One app explored offline; memory → synthesize → rollout then run with every role a model on
+    one fake server (one server: its address is part of every request hash and shard's params)."""
     from flows.explore import explore_flow
 
     root = tmp_path_factory.mktemp("faults-model")
-    work = root / "work"
     with FakeOpenAIServer(route) as server:
+        chain = Chain(server, root)
         offline = Settings.model_validate(
-            {"data_dir": str(work), "devices": {"spec": "sim:1"}, "orchestration": {"retries": 0}}
+            {"data_dir": str(chain.work), "devices": {"spec": "sim:1"}, "orchestration": {"retries": 0}}
         ).model_dump(mode="json")
         assert not explore_flow(run=RUN, apps=[APP], sessions_per_app=1, steps=6, config=offline)["failed"]
         close_all()
-        chain = Chain(server)
-        config = settings_for(work, server.base_url)
-        for stage in STAGES:
-            chain.before[stage] = shutil.copytree(work, root / f"before-{stage}")
-            server.reset_faults()
-            summary = run_stage(stage, config)
-            assert not summary["failed"] and APP in summary["done"], summary
-            chain.paid[stage] = server.served["ok"]
-            chain.requests[stage] = len(chat_requests(server))
-            assert chain.requests[stage] == chain.paid[stage] > 0  # a clean run: no retry, no re-ask
-            chain.after[stage] = shutil.copytree(work, root / f"after-{stage}")
         yield chain
     close_all()
 
@@ -298,6 +306,7 @@ def _cell_params():
 @pytest.mark.parametrize(("stage", "kind", "beyond_budget"), list(_cell_params()))
 def test_model_fault_cell(chain, tmp_path, stage, kind, beyond_budget):
     server = chain.server
+    chain.ready(stage)
     data_dir = shutil.copytree(chain.before[stage], tmp_path / "data")
     config = settings_for(data_dir, server.base_url)
     error_class, transient = KIND_ERROR[kind]

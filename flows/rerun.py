@@ -99,6 +99,11 @@ def _merged(summaries: list[dict[str, Any]]) -> dict[str, Any]:
     return merged
 
 
+# A shard still "running" here was interrupted: this process holds the store's one read-write
+# connection, so the process that marked it (killed, crashed, its host lost) is gone. Left out, a
+# killed run's shards would stay running forever and `rerun --failed` would say there is nothing to do.
+RERUNNABLE = ("failed", "running")
+
 # Keyed by stage family: a stage ``rollout.<strategy>[.r<round>]`` is rerun by ``rollout``.
 RERUNNERS: dict[str, Rerunner] = {
     "explore": _rerun_explore,
@@ -154,8 +159,8 @@ def plan_rerun(
             )
     shards = [
         s
-        for s in runs.shards(run_id=run, status="failed")
-        if _selected(s.stage, stages) and (apps is None or s.app in apps)
+        for s in runs.shards(run_id=run)
+        if s.status in RERUNNABLE and _selected(s.stage, stages) and (apps is None or s.app in apps)
     ]
     unknown = sorted({s.stage for s in shards if stage_family(s.stage) not in RERUNNERS})
     if unknown:

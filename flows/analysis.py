@@ -48,12 +48,14 @@ def analysis_flow(
     target = analysis_dir(settings, run, out)
     o = settings.orchestration
     results: dict[str, Any] = {"out": str(target)}
-    if "stats" in wanted:
-        results["stats"] = with_retries(stats_task, o)(run, settings, str(target))
     if "overlap" in wanted:
         results["overlap"] = with_retries(overlap_task, o)(run, settings, str(target), benchmark)
     if "coverage" in wanted:
         results["coverage"] = with_retries(coverage_task, o)(run, settings, str(target), benchmark)
+    if "stats" in wanted:
+        # After coverage: the statistics count the run's model calls, the decomposer's among them; run
+        # first, a rerun of the analyses (after a kill) saw calls the first one had not made yet.
+        results["stats"] = with_retries(stats_task, o)(run, settings, str(target))
     if "removal" in wanted:
         source = Path(export) if export else settings.data_dir / "export"
         if (source / "dataset_info.json").is_file():

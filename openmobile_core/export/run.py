@@ -10,6 +10,8 @@ image names, no timestamps.
 from __future__ import annotations
 
 import json
+import os
+import re
 import shutil
 import tempfile
 from collections import Counter
@@ -167,6 +169,29 @@ def check_target(out: Path, overwrite: bool) -> None:
         )
 
 
+def sweep_stale(out: Path) -> None:
+    """Remove what a killed export of ``out`` left beside it: its temporary folder (a half-written
+    dataset) and the earlier export it had moved aside. Each name carries the pid of the process that
+    made it (``.<out>.tmp-<pid>-…``, ``.<out>.old-.<out>.tmp-<pid>-…``); only a dead process's go, so a
+    live export into the same place is left alone."""
+    for path in out.parent.glob(f".{out.name}.*-*"):
+        match = re.match(rf"\.{re.escape(out.name)}\.(?:old-\.{re.escape(out.name)}\.)?tmp-(\d+)-", path.name)
+        if match and path.is_dir() and not _alive(int(match.group(1))):
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
 def _publish(tmp: Path, out: Path) -> None:
     if out.exists() and not any(out.iterdir()):
         out.rmdir()
@@ -203,7 +228,8 @@ def export_run(
         [s.trajectory for s in selected], options.validation_fraction, options.split_by, options.split_seed
     )
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    sweep_stale(out)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-", dir=out.parent))
     try:
         work = _Work(store, options, tmp, selected, splits, ImageSink(store.blobs, tmp), dropped)
         _WRITERS[options.format](work)

@@ -276,7 +276,9 @@ def write_report(
     _check_target(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.parent / f".{out.name}.building"
+    old = out.parent / f".{out.name}.replaced"  # an earlier report on its way out
     shutil.rmtree(tmp, ignore_errors=True)
+    shutil.rmtree(old, ignore_errors=True)
     tmp.mkdir()
     try:
         site = _Site(store, run_id, tmp, page_size)
@@ -289,9 +291,12 @@ def write_report(
     except BaseException:  # any failure (an interrupt too) leaves no half-built site behind
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    # Moved aside in one rename, deleted after: deleting it in place, a kill part way through left a
+    # folder without its marker that every later report refused to replace.
     if out.exists():
-        shutil.rmtree(out)
+        out.rename(old)
     tmp.rename(out)
+    shutil.rmtree(old, ignore_errors=True)
     return ReportSummary(
         out, summary["pages"], summary["images"], summary["missing_images"], summary["trajectories"]
     )

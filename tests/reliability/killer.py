@@ -255,6 +255,12 @@ def install_hash_embedder() -> None:
     runtime.make_embedder = make_embedder
 
 
+def _repo_on_path() -> None:
+    root = Path(__file__).resolve().parents[2]
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+
+
 def main(argv: list[str]) -> None:
     hashed, log = False, None
     while argv and argv[0] in ("--hash-embedder", "--log"):
@@ -265,9 +271,7 @@ def main(argv: list[str]) -> None:
     if len(argv) < 2 or argv[1] != "--":
         raise SystemExit(USAGE)
     points = Points(argv[0], log)
-    root = Path(__file__).resolve().parents[2]
-    if str(root) not in sys.path:
-        sys.path.insert(0, str(root))
+    _repo_on_path()
     sys.argv = ["openmobile", *argv[2:]]
     from openmobile_cli import main as cli  # after sys.path: the repo this file belongs to
 
@@ -277,5 +281,54 @@ def main(argv: list[str]) -> None:
     cli.main()
 
 
+def zygote(preload_litellm: bool) -> None:
+    """``--zygote``: import the CLI, the flows and Prefect once, then for each JSON request line on
+    stdin (``{"argv": [...], "log": FILE, "cwd": DIR}``) fork a child that runs ``main(argv)`` with its
+    output in FILE, wait for it, and answer ``{"returncode": rc}`` (``-9`` when it was SIGKILLed).
+
+    Each child is a separate process as ``kill -9`` sees it (its own store connection, threads, Prefect
+    client; nothing of it is open in the zygote, which holds no thread at the fork); what it does not
+    pay is the ~5 s of CPU that importing costs a fresh interpreter, which a list of short killed
+    processes would otherwise spend mostly on imports."""
+    _repo_on_path()
+    import flows.pipeline
+    import flows.rerun  # noqa: F401
+    import openmobile_cli.main  # noqa: F401
+    import tasks.runtime  # noqa: F401
+
+    if preload_litellm:
+        import litellm  # noqa: F401
+    if threading.active_count() != 1:
+        raise SystemExit(f"killer: zygote has threads after its imports: {threading.enumerate()}")
+    for line in sys.stdin:
+        request = json.loads(line)
+        pid = os.fork()
+        if pid == 0:  # the child: never returns
+            code = 1
+            try:
+                out = os.open(request["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+                os.dup2(out, 1)
+                os.dup2(out, 2)
+                os.dup2(os.open(os.devnull, os.O_RDONLY), 0)  # the request pipe is the zygote's
+                os.chdir(request["cwd"])
+                main(list(request["argv"]))
+                code = 0
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            except BaseException:
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(code)
+        _, status = os.waitpid(pid, 0)
+        rc = -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
+        sys.stdout.write(json.dumps({"returncode": rc}) + "\n")
+        sys.stdout.flush()
+
+
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    if sys.argv[1:2] == ["--zygote"]:
+        zygote(preload_litellm="--litellm" in sys.argv[2:])
+    else:
+        main(sys.argv[1:])

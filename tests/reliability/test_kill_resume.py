@@ -14,9 +14,11 @@ with model roles on the fake OpenAI server, and a Prefect worker killed mid-shar
 from __future__ import annotations
 
 import json
+import os
 import random
 import re
 import select
+import signal
 import subprocess
 import sys
 import threading
@@ -29,6 +31,7 @@ import pytest
 import yaml
 
 from openmobile_core.store import Store
+from tests.fakes.openai_server import FakeOpenAIServer
 from tests.fakes.prefect_server import base_env
 from tests.reliability.datadiff import diff_data_dirs
 from tests.reliability.killer import COUNTED
@@ -477,3 +480,192 @@ def test_the_seeded_sweep_of_points_each_ends_with_the_clean_data(zygote_exhaust
         played = play_points(zygote_exhaustive, tmp_path / f"p{i}", [point], reference)
         assert_played(played)
         assert_same(reference, played.data)
+
+
+# --- exhaustive: a model role on the fake OpenAI server, its 200 answers counted ----------------------------
+
+ONE_APP = ("run", "--run", RUN, "--sessions", "1", "--apps", "com.arduia.expense", "--strategy", "expert")
+
+
+@pytest.fixture(scope="module")
+def fake_model(tmp_path_factory) -> Iterator[FakeOpenAIServer]:
+    from tests.fakes.llm import elements_reply
+
+    with FakeOpenAIServer(elements_reply) as server:
+        yield server
+
+
+def _annotator(server: FakeOpenAIServer) -> dict:
+    # One request at a time, one app (one memory shard): at any kill at most the call being made is
+    # in flight, so the count of paid calls is exact rather than bounded.
+    return {"models": {"annotator": {"model": "openai/fake-vlm", "api_base": server.base_url,
+                                     "max_concurrency": 1, "max_retries": 0, "timeout": 10}}}  # fmt: skip
+
+
+def _answers(server: FakeOpenAIServer) -> int:
+    """The server's answers to chat completions (every one a 200: no faults are configured)."""
+    return sum(1 for r in server.requests if r.path.rstrip("/").endswith("chat/completions"))
+
+
+@pytest.mark.exhaustive
+def test_with_a_model_on_the_fake_server_no_answer_is_paid_twice(env, fake_model, tmp_path):
+    """Annotator on the fake server: killed right after a paid call's ledger row commits (and later in
+    analyze), the reruns pay exactly the calls of a clean run; killed right before that row commits,
+    exactly one more (the call whose answer had arrived: the one window no ledger can close)."""
+    extra = _annotator(fake_model)
+    zygote = Zygote(env, tmp_path, litellm=True)
+    try:
+
+        def sequence(name: str, points: list[str | None]) -> tuple[Path, int]:
+            folder = tmp_path / name
+            config, data = write_config(folder, extra), folder / "data"
+            fake_model.reset_log()
+            for i, point in enumerate(points):
+                log, out = folder / f"link{i}.jsonl", folder / f"link{i}.out"
+                rc = zygote.run(killer_argv(point, log, config, data, ONE_APP), out)
+                assert rc == (-9 if point else 0), f"{name} link {i} ({point}): rc {rc}\n{_tail(out)}"
+            return data, _answers(fake_model)
+
+        clean, paid = sequence("clean", [None])
+        events = [json.loads(line) for line in (tmp_path / "clean" / "link0.jsonl").read_text().splitlines()]
+        ref = Reference(clean, events)
+        records = [
+            e["in_stage"] for e in events if e["stage"] == "memory" and e["site"] == "llm_calls.record"
+        ]
+        assert len(records) >= 3 and paid >= len(records), (records, paid)
+        analyze = ref.count("commit", "analyze")
+
+        after, paid_after = sequence(
+            "after", [f"after:{records[1]}@memory", f"after:{analyze // 2}@analyze", None]
+        )
+        assert paid_after == paid
+        assert_same(ref, after)
+
+        before, paid_before = sequence("before", [f"before:{records[1]}@memory", None])
+        assert paid_before == paid + 1
+        assert_same(ref, before)
+    finally:
+        zygote.close()
+
+
+# --- exhaustive: a Prefect worker killed mid-shard -------------------------------------------------------
+
+POOL = "openmobile-k9"
+SHARD_DEPLOYMENT = "shard/openmobile-shard-k9"
+
+
+def _register_shard_deployment() -> None:
+    """The pool and the ``shard`` deployment on the session's server (what ``openmobile deploy`` does)."""
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.actions import WorkPoolCreate
+    from prefect.deployments.runner import EntrypointType
+
+    from flows.shard import shard_flow
+
+    with get_client(sync_client=True) as client:
+        client.create_work_pool(WorkPoolCreate(name=POOL, type="process"), overwrite=True)
+    shard_flow.to_deployment(
+        "openmobile-shard-k9", work_pool_name=POOL, entrypoint_type=EntrypointType.MODULE_PATH
+    ).apply()
+
+
+def _worker(env: dict[str, str], root: Path, name: str) -> subprocess.Popen:
+    """A ``prefect worker start --type process`` for host ``name`` (its own config, data dir and phone)
+    in its own process group, so that one ``killpg`` takes its flow runs with it."""
+    host = root / name
+    host.mkdir(parents=True, exist_ok=True)
+    config = {"data_dir": str(host / "data"), "devices": {"spec": "sim:1"}, "orchestration": {"host": name}}
+    (host / "openmobile.yaml").write_text(yaml.safe_dump(config))
+    worker_env = {**env, "OPENMOBILE_CONFIG": str(host / "openmobile.yaml"), "PREFECT_WORKER_QUERY_SECONDS": "1",
+                  "PREFECT_WORKER_PREFETCH_SECONDS": "1", "PREFECT_RUNNER_POLL_FREQUENCY": "1"}  # fmt: skip
+    prefect = str(Path(sys.executable).parent / "prefect")
+    argv = [prefect, "worker", "start", "--pool", POOL, "--type", "process", "--name", name, "--limit", "1"]
+    with (host / "worker.log").open("wb") as log:
+        return subprocess.Popen(argv, cwd=host, env=worker_env, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)  # fmt: skip
+
+
+def _shard_runs(state: str | None = None) -> list[dict]:
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.filters import (
+        FlowFilter,
+        FlowFilterName,
+        FlowRunFilter,
+        FlowRunFilterState,
+        FlowRunFilterStateType,
+    )
+
+    with get_client(sync_client=True) as client:
+        runs = client.read_flow_runs(
+            flow_filter=FlowFilter(name=FlowFilterName(any_=["shard"])),
+            flow_run_filter=FlowRunFilter(
+                state=FlowRunFilterState(type=FlowRunFilterStateType(any_=[state])) if state else None
+            ),
+        )
+    return [{"id": r.id, "name": r.name, "state": r.state_type.value if r.state_type else None} for r in runs]
+
+
+def _crash(flow_run_id) -> None:
+    """What the user does for a flow run whose worker died (it stays Running: nothing heartbeats for
+    it): the UI's "Change state" → Crashed, the same API call."""
+    from prefect.client.orchestration import get_client
+    from prefect.states import Crashed
+
+    with get_client(sync_client=True) as client:
+        client.set_flow_run_state(flow_run_id, Crashed(message="its worker was killed"), force=True)
+
+
+@pytest.mark.exhaustive
+def test_a_worker_killed_mid_shard_then_rerun_failed_ends_with_the_clean_data(env, tmp_path):
+    from tests.fakes.prefect_server import stop, wait_for
+
+    _register_shard_deployment()
+    remote = {"orchestration": {"shard_deployment": SHARD_DEPLOYMENT, "retries": 0, "retry_delay": 0}}
+    workers: list[subprocess.Popen] = []
+
+    def cli(folder: Path, args: tuple[str, ...], background: bool = False):
+        config = write_config(folder, {**remote, "storage": {"shared_url": str(folder / "shared")}})
+        log = folder / f"events-{len(list(folder.glob('events-*')))}.jsonl"
+        argv = [sys.executable, str(KILLER), *killer_argv(None, log, config, folder / "data", args)]
+        out = (folder / f"{log.stem}.out").open("wb")
+        proc = subprocess.Popen(argv, env=env, cwd=folder, stdout=out, stderr=subprocess.STDOUT)
+        if background:
+            return proc
+        proc.wait(TIMEOUT)
+        return proc.returncode
+
+    try:
+        workers.append(_worker(env, tmp_path / "hosts", "host-0"))
+        clean = tmp_path / "clean"
+        assert cli(clean, RUN_ARGS) == 0, _tail(clean / "events-0.out")
+        stop(workers.pop())
+        events = [json.loads(line) for line in (clean / "events-0.jsonl").read_text().splitlines()]
+        ref = Reference(clean / "data", events)
+        done_before = {r["id"] for r in _shard_runs()}
+
+        killed = tmp_path / "killed"
+        workers.append(_worker(env, tmp_path / "hosts", "host-1"))
+        parent = cli(killed, RUN_ARGS, background=True)
+
+        def mid_shard():
+            running = [r for r in _shard_runs("RUNNING") if r["id"] not in done_before]
+            scratch = list((tmp_path / "hosts" / "host-1" / "data" / "scratch").glob("*/blobs/*/*.png"))
+            return running[0] if running and scratch else None
+
+        victim = wait_for(
+            mid_shard, 300, "a shard flow run on host-1 that has written a screenshot", every=0.5
+        )
+        os.killpg(workers[0].pid, signal.SIGKILL)
+        workers[0].wait(30)
+        assert {r["id"]: r["state"] for r in _shard_runs()}[victim["id"]] == "RUNNING"  # nothing notices
+        _crash(victim["id"])
+        workers.append(_worker(env, tmp_path / "hosts", "host-2"))
+        assert parent.wait(TIMEOUT) == 1, _tail(killed / "events-0.out")  # the pipeline ends Failed
+        assert cli(killed, RERUN_ARGS) == 0, _tail(killed / "events-1.out")
+        assert cli(killed, RUN_ARGS) == 0, _tail(killed / "events-2.out")
+        diff = diff_data_dirs(ref.data, killed / "data")
+        assert diff.empty, str(diff)
+        assert output_files(ref.data).keys() == output_files(killed / "data").keys()
+    finally:
+        for w in workers:
+            stop(w)

@@ -17,8 +17,8 @@ or ``KIND:N@STAGE`` (the N-th within pipeline step STAGE):
   ``export-swap:N``: inside the N-th publication of an export over an earlier one, after the earlier
   one was moved aside and before the new one is renamed into place (no export at ``out``);
 - ``report-page:N``: right after the N-th page of the HTML report is written into its build folder;
-  ``report-swap:N``: inside the N-th replacement of an earlier report, its marker file and some pages
-  already deleted (``shutil.rmtree`` was part way through it).
+  ``report-swap:N``: inside the N-th deletion of an earlier report, its marker file and a page already
+  deleted (``shutil.rmtree`` part way through it).
 
 Every killed process also writes its count log when given ``--log FILE`` before the point spec.
 ``--hash-embedder`` swaps the embedding model for a hash of each text (``CallableEmbedder`` named
@@ -217,8 +217,10 @@ def install(points: Points) -> None:
             import shutil
 
             path = Path(path)
-            if not path.name.startswith(".") and (path / report_site.MARKER_FILE).is_file():
-                index = points.event("report-swap")  # the earlier report, about to be replaced
+            # The earlier report (a folder with the marker) being deleted, where it stands or once
+            # moved aside; the new report's build folder is removed only when a build failed.
+            if not path.name.endswith(".building") and (path / report_site.MARKER_FILE).is_file():
+                index = points.event("report-swap")
                 if points.is_point("report-swap", index):
                     # rmtree removes entries in directory order: the marker among the first ones.
                     (path / report_site.MARKER_FILE).unlink()

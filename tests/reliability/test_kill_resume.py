@@ -402,6 +402,29 @@ def test_a_killed_run_leaves_its_shards_running_and_rerun_failed_takes_them(env,
         zygote.close()
 
 
+def test_an_export_sweeps_only_the_temp_folders_of_dead_processes(tmp_path):
+    """The debris of a killed export (its temp folder, the earlier export it moved aside) goes at the
+    next export; a live process's temp folder stays."""
+    from openmobile_core.export.run import sweep_stale
+
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    pid = int(dead.stdout)
+    out = tmp_path / "export"
+    stale = [tmp_path / f".export.tmp-{pid}-ab12", tmp_path / f".export.old-.export.tmp-{pid}-cd34"]
+    live = [
+        tmp_path / f".export.tmp-{os.getpid()}-ef56",
+        tmp_path / ".exports.tmp-1-x",
+        tmp_path / "export.tmp-1-y",
+    ]
+    for folder in stale + live:
+        (folder / "images").mkdir(parents=True)
+    sweep_stale(out)
+    assert [p.exists() for p in stale] == [False, False]
+    assert all(p.exists() for p in live)
+
+
 # --- exhaustive: every point alone, a seeded sweep, the fake model server, the worker ----------------------
 
 

@@ -648,7 +648,7 @@ def test_a_worker_killed_mid_shard_then_rerun_failed_ends_with_the_clean_data(en
 
     def cli(folder: Path, args: tuple[str, ...], background: bool = False):
         config = write_config(folder, {**remote, "storage": {"shared_url": str(folder / "shared")}})
-        log = folder / f"events-{len(list(folder.glob('events-*')))}.jsonl"
+        log = folder / f"events-{len(list(folder.glob('events-*.out')))}.jsonl"
         argv = [sys.executable, str(KILLER), *killer_argv(None, log, config, folder / "data", args)]
         out = (folder / f"{log.stem}.out").open("wb")
         proc = subprocess.Popen(argv, env=env, cwd=folder, stdout=out, stderr=subprocess.STDOUT)

@@ -386,18 +386,20 @@ def test_a_killed_run_leaves_its_shards_running_and_rerun_failed_takes_them(env,
         with Store(data) as store:
             rows = store.cursor().execute("SELECT stage, status FROM shards").fetchall()
         assert {status for stage, status in rows if stage == "explore"} == {"done"}
-        running = [stage for stage, status in rows if stage == "memory" and status == "running"]
-        assert running and all(status == "running" for stage, status in rows if stage == "memory")
+        memory = [status for stage, status in rows if stage == "memory"]
+        # The shards it had started stay "running"; one it had not started yet stays "pending".
+        assert "running" in memory and set(memory) <= {"running", "pending"}, memory
         assert (
             zygote.run(killer_argv(None, tmp_path / "b.jsonl", config, data, RERUN_ARGS), tmp_path / "b") == 0
         )
         out = " ".join((tmp_path / "b").read_text().split())
-        assert f"re-submitting {len(running)} failed memory shard(s)" in out, out[-2000:]
+        assert f"re-submitting {memory.count('running')} failed memory shard(s)" in out, out[-2000:]
         with Store(data) as store:
-            memory = (
-                store.cursor().execute("SELECT DISTINCT status FROM shards WHERE stage = 'memory'").fetchall()
-            )
-        assert memory == [("done",)]
+            after = [
+                r[0]
+                for r in store.cursor().execute("SELECT status FROM shards WHERE stage = 'memory'").fetchall()
+            ]
+        assert after.count("done") == memory.count("running") and "running" not in after
     finally:
         zygote.close()
 

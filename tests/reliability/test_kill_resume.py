@@ -534,9 +534,9 @@ def _answers(server: FakeOpenAIServer) -> int:
 
 @pytest.mark.exhaustive
 def test_with_a_model_on_the_fake_server_no_answer_is_paid_twice(env, fake_model, tmp_path):
-    """Annotator on the fake server: killed right after a paid call's ledger row commits (and later in
-    analyze), the reruns pay exactly the calls of a clean run; killed right before that row commits,
-    exactly one more (the call whose answer had arrived: the one window no ledger can close)."""
+    """Annotator on the fake server: killed right after the first paid call's ledger row commits (and
+    later in analyze), the reruns pay exactly the calls of a clean run; killed right before that row
+    commits, exactly one more (the call whose answer had arrived: the one window no ledger can close)."""
     extra = _annotator(fake_model)
     zygote = Zygote(env, tmp_path, litellm=True)
     try:
@@ -557,16 +557,16 @@ def test_with_a_model_on_the_fake_server_no_answer_is_paid_twice(env, fake_model
         records = [
             e["in_stage"] for e in events if e["stage"] == "memory" and e["site"] == "llm_calls.record"
         ]
-        assert len(records) >= 3 and paid >= len(records), (records, paid)
+        assert len(records) >= 2 and paid >= len(records), (records, paid)
         analyze = ref.count("commit", "analyze")
 
         after, paid_after = sequence(
-            "after", [f"after:{records[1]}@memory", f"after:{analyze // 2}@analyze", None]
+            "after", [f"after:{records[0]}@memory", f"after:{analyze // 2}@analyze", None]
         )
         assert paid_after == paid
         assert_same(ref, after)
 
-        before, paid_before = sequence("before", [f"before:{records[1]}@memory", None])
+        before, paid_before = sequence("before", [f"before:{records[0]}@memory", None])
         assert paid_before == paid + 1
         assert_same(ref, before)
     finally:

@@ -21,7 +21,11 @@ VOLATILE: Mapping[str, frozenset[str]] = {
     "steps": frozenset({"latency_s"}),
     "trajectories": frozenset({"latency_s", "attempts"}),
     "sessions": frozenset({"device_serial"}),  # a quarantined device's shard moves to another one
-    "shard_outputs": frozenset({"host", "flow_run_id", "manifest_url", "attempt", "manifest_sha"}),
+    # blobs_added: how many of the shard's blobs were new to the store when it was ingested; blobs are
+    # shared by content (a launcher screenshot), so it depends on which shard's ingest came first.
+    "shard_outputs": frozenset(
+        {"host", "flow_run_id", "manifest_url", "attempt", "manifest_sha", "blobs_added"}
+    ),
 }
 
 SKIPPED_TABLES = frozenset({"schema_version"})

@@ -1,13 +1,20 @@
-"""Draw a composed frame as a 1080×2400 RGB PNG with Pillow (icons are shapes: no font glyphs needed).
+"""Draw a composed frame as a 1080×2400 RGB PNG with Pillow (icons are shapes: no font glyphs needed),
+encode it, and keep the encoded frames of recently drawn screens by content.
 
 Over 400 lines on purpose: one drawer per view kind, all in the table that ``_Painter.view`` reads."""
 
 from __future__ import annotations
 
-import io
+import functools
+import hashlib
+import struct
+import threading
+import zlib
+from collections import OrderedDict
 from collections.abc import Callable
 from datetime import datetime
 
+import numpy as np
 from PIL import Image, ImageDraw
 
 from openmobile_core.sim import theme as T
@@ -412,7 +419,52 @@ def status_bar(painter: _Painter, now: datetime, wifi: bool, battery: int) -> No
         painter.icon((x - 190, 8, x - 80, 98), "wifi", p["text"])
 
 
-def render_png(frame: Frame, now: datetime, *, wifi: bool = True, battery: int = 84) -> bytes:
+# Encoded frames kept per process, by what they show (``content_key``): a revisited screen (the
+# strategies replaying one task, a walk back to a list, the stability wait's re-reads) is neither
+# drawn nor encoded again. ~200 KB a frame, so this bounds the cache near 100 MB.
+CACHE_FRAMES = 512
+_cache: OrderedDict[bytes, bytes] = OrderedDict()
+_cache_lock = threading.Lock()
+
+
+def content_key(frame: Frame, now: datetime, wifi: bool, battery: int) -> bytes:
+    """A digest of everything the painter reads: per view (walked in drawing order) its kind,
+    rectangles, texts, state flags, style and child count, the theme, and the status bar's minute,
+    wifi and battery. Two frames with the same key draw the same pixels."""
+    parts = [f"{int(frame.dark)}|{now.hour}:{now.minute:02d}|{int(wifi)}|{battery}"]
+    for layer in frame.layers:
+        _key_view(layer.root, parts)
+    return hashlib.sha1("\x1e".join(parts).encode()).digest()
+
+
+def _key_view(v: View, out: list[str]) -> None:
+    # Style keys are unique strings, so sorting never compares values; a value whose repr is not
+    # stable (an object's address) only costs a cache miss.
+    out.append(
+        repr(
+            (
+                v.kind,
+                v.rect,
+                v.full,
+                v.text,
+                v.desc,
+                v.hint,
+                v.checked,
+                v.focused,
+                v.selected,
+                v.enabled,
+                v.password,
+                sorted(v.style.items()),
+                len(v.children),
+            )
+        )
+    )
+    for child in v.children:
+        _key_view(child, out)
+
+
+def draw(frame: Frame, now: datetime, *, wifi: bool = True, battery: int = 84) -> Image.Image:
+    """The frame's pixels (no cache, no encoding)."""
     pal = DARK if frame.dark else LIGHT
     img = Image.new("RGB", (T.WIDTH, T.HEIGHT), pal["bg"])
     painter = _Painter(img, pal)
@@ -423,12 +475,57 @@ def render_png(frame: Frame, now: datetime, *, wifi: bool = True, battery: int =
     d.rounded_rectangle(
         [T.WIDTH // 2 - 110, T.HEIGHT - 44, T.WIDTH // 2 + 110, T.HEIGHT - 32], radius=6, fill=pal["text2"]
     )
-    buf = io.BytesIO()
-    img.save(buf, "PNG", compress_level=3)
-    return buf.getvalue()
+    return painter.img
 
 
+def render_png(frame: Frame, now: datetime, *, wifi: bool = True, battery: int = 84) -> bytes:
+    """The frame as PNG bytes: from the cache when a frame showing the same was encoded before."""
+    key = content_key(frame, now, wifi, battery)
+    with _cache_lock:
+        png = _cache.get(key)
+        if png is not None:
+            _cache.move_to_end(key)
+            return png
+    png = encode_png(draw(frame, now, wifi=wifi, battery=battery))
+    with _cache_lock:
+        _cache[key] = png
+        while len(_cache) > CACHE_FRAMES:
+            _cache.popitem(last=False)
+    return png
+
+
+def clear_cache() -> None:
+    """Forget every encoded frame (benchmarks measuring a cold render)."""
+    with _cache_lock:
+        _cache.clear()
+
+
+def encode_png(img: Image.Image) -> bytes:
+    """An RGB image as a lossless PNG: every row unfiltered, one zlib stream at level 3.
+
+    Pillow's encoder tries five filters on every row before deflating, which costs as much as the
+    deflate itself; the simulator's flat screens compress as well without filters (smaller at the
+    same level, in fact), so this writes the PNG directly, about twice as fast."""
+    if img.mode != "RGB":
+        img = img.convert("RGB")
+    width, height = img.size
+    rows = np.zeros((height, width * 3 + 1), dtype=np.uint8)  # column 0: filter type 0 (None)
+    rows[:, 1:] = np.frombuffer(img.tobytes(), dtype=np.uint8).reshape(height, width * 3)
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8-bit RGB, no interlace
+    return b"".join(
+        (
+            b"\x89PNG\r\n\x1a\n",
+            _chunk(b"IHDR", header),
+            _chunk(b"IDAT", zlib.compress(rows, 3)),
+            _chunk(b"IEND", b""),
+        )
+    )
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+@functools.cache
 def blank_png() -> bytes:
-    buf = io.BytesIO()
-    Image.new("RGB", (T.WIDTH, T.HEIGHT), (0, 0, 0)).save(buf, "PNG", compress_level=3)
-    return buf.getvalue()
+    return encode_png(Image.new("RGB", (T.WIDTH, T.HEIGHT), (0, 0, 0)))

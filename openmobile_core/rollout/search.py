@@ -12,6 +12,7 @@ run's recorded transition graph is not used: the search only needs the phone's o
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import io
 import pickle
@@ -30,6 +31,9 @@ from openmobile_core.ui.actuation import perform
 from openmobile_core.ui.element import UIElement
 from openmobile_core.ui.hierarchy import parse_hierarchy, topmost_at
 
+# Parsed dumps kept per process, by the XML text: a search meets the same screen from many states
+# (Back from every row, a tap that changes nothing), and the elements are frozen records.
+_PARSED_DUMPS = 4096
 # Improvements of one state tried before the climb gives up on it.
 _ALTERNATIVES = 3
 # Nodes at least that a search still spends, after its first improvement, to finish that depth.
@@ -155,7 +159,7 @@ class Search:
     def _evaluate(self, parent: Node | None, candidate: Candidate | None) -> Node:
         self.generated += 1
         xml = self.phone.hierarchy()
-        elements = tuple(parse_hierarchy(xml))
+        elements = _parsed(xml)
         goal = self.spec.goal
         held = tuple(holds(c.app, c.name, c.args, self.phone) for c in goal.checks)
         checks = sum(held)
@@ -317,6 +321,11 @@ class Search:
             node = self._rebase(self.child(node, candidate))
             out.append((self.key(node), node.view))
         return out
+
+
+@functools.lru_cache(maxsize=_PARSED_DUMPS)
+def _parsed(xml: str) -> tuple[UIElement, ...]:
+    return tuple(parse_hierarchy(xml))
 
 
 def shows(elements: tuple[UIElement, ...] | list[UIElement], answer: str) -> bool:

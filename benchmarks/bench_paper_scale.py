@@ -166,6 +166,9 @@ def main() -> None:
     parser.add_argument(
         "--data-dir", type=Path, default=None, help="keep the data here (default: a temp dir)"
     )
+    parser.add_argument(
+        "--planner-budget", type=int, default=None, help="rollout.planner_budget (default: the config's)"
+    )
     parser.add_argument("--no-profile", action="store_true", help="no cProfile (its overhead is ~1.3x)")
     parser.add_argument("--json", type=Path, default=None, help="also write the figures here as JSON")
     args = parser.parse_args()
@@ -200,6 +203,7 @@ def run_bench(args: argparse.Namespace, data_dir: Path) -> None:
                 "max_screens_per_app": b["screens_per_app"],
             },
             "orchestration": {"retry_delay": 0.0},
+            **({"rollout": {"planner_budget": args.planner_budget}} if args.planner_budget else {}),
         }
     )
     config = settings.model_dump(mode="json")
@@ -208,11 +212,13 @@ def run_bench(args: argparse.Namespace, data_dir: Path) -> None:
         f"paper scale x{args.scale:g}: {len(apps)} apps, {b['sessions_per_app']} sessions x "
         f"{STEPS_PER_SESSION} steps per app, <= {b['screens_per_app']} source screens and "
         f"<= {b['tasks_per_app']} accepted tasks per app (target {PAPER_TASKS * args.scale:.0f} tasks, "
-        f"~{PAPER_STEPS * args.scale:.0f} steps), devices {args.devices}, {os.cpu_count()} cores, "
+        f"~{PAPER_STEPS * args.scale:.0f} steps), devices {args.devices}, planner budget "
+        f"{settings.rollout.planner_budget}, {os.cpu_count()} cores (load {os.getloadavg()[0]:.1f}), "
         f"profile {'off' if args.no_profile else 'on'}",
         flush=True,
     )
     walls: dict[str, float] = {}
+    cpus: dict[str, float] = {}
     profiles = None if args.no_profile else ThreadProfiles()
     started = time.perf_counter()
     try:
@@ -228,16 +234,23 @@ def run_bench(args: argparse.Namespace, data_dir: Path) -> None:
                 stages=StageSwitches(**switches),
                 budgets=StageBudgets(sessions_per_app=b["sessions_per_app"], steps=STEPS_PER_SESSION),
             )
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _cpu()
             pipeline_flow(params=params, config=config)
-            walls[stage] = time.perf_counter() - t0
-            print(f"  {stage:<11} {walls[stage]:8.1f} s", flush=True)
+            walls[stage], cpus[stage] = time.perf_counter() - t0, _cpu() - c0
+            print(f"  {stage:<11} {walls[stage]:8.1f} s wall {cpus[stage]:8.1f} s CPU", flush=True)
     finally:
         if profiles is not None:
             profiles.__exit__()
         close_all()
     total = time.perf_counter() - started
-    report(args, data_dir, run, walls, total, profiles)
+    report(args, data_dir, run, walls, cpus, total, profiles)
+
+
+def _cpu() -> float:
+    """CPU seconds of this process so far (all threads): on a shared machine the figure that does
+    not depend on what else runs."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
 
 
 def report(
@@ -245,6 +258,7 @@ def report(
     data_dir: Path,
     run: str,
     walls: dict[str, float],
+    cpus: dict[str, float],
     total: float,
     profiles: ThreadProfiles | None,
 ) -> None:
@@ -259,6 +273,7 @@ def report(
         "devices": args.devices,
         "profile": profiles is not None,
         "wall_s": {**walls, "total": total},
+        "cpu_s": {**cpus, "total": sum(cpus.values())},
         "counts": c,
         "explore_steps_per_s": explore_steps / walls["explore"] if walls.get("explore") else None,
         "rollout_steps_per_s": c["steps"] / walls["rollout"] if walls.get("rollout") else None,
@@ -268,7 +283,10 @@ def report(
         "blob_bytes": blob_bytes,
         "blob_files": blob_files,
     }
-    print(f"\ntotal {total:.1f} s ({total / 60:.1f} min)")
+    print(
+        f"\ntotal {total:.1f} s wall ({total / 60:.1f} min), {sum(cpus.values()):.1f} s CPU; load average "
+        f"now {os.getloadavg()[0]:.1f}"
+    )
     print(
         "counts: "
         + ", ".join(f"{k} {v}" for k, v in c.items())
@@ -285,11 +303,12 @@ def report(
         # trajectories), so its time is extrapolated linearly; the fixed costs (the Prefect server,
         # loading the embedding model) make this an overestimate.
         full = {s: w / args.scale for s, w in walls.items()}
-        figures["extrapolated_full_s"] = full
+        full_cpu = {s: c / args.scale for s, c in cpus.items()}
+        figures["extrapolated_full_s"], figures["extrapolated_full_cpu_s"] = full, full_cpu
         print(
             "extrapolated to the full size (linear in the scale): "
             + ", ".join(f"{s} {w / 60:.1f} min" for s, w in full.items())
-            + f"; total {sum(full.values()) / 60:.1f} min"
+            + f"; total {sum(full.values()) / 60:.1f} min wall, {sum(full_cpu.values()) / 60:.1f} min CPU"
         )
     if profiles is not None:
         cumulative, own = top_functions(profiles.stats())

@@ -202,6 +202,7 @@ class DevicePool:
         self._slots = [_Slot(s, i) for i, s in enumerate(serials)]
         self._cond = threading.Condition()
         self._closed = False
+        self._handed_back = time.monotonic()  # when a lease last ended: a moving queue never times out
 
     # construction ----------------------------------------------------------------------------------
     def _serials(self, lister: Callable[[], list[str]] | None) -> list[str]:
@@ -275,10 +276,11 @@ class DevicePool:
 
     # leases ------------------------------------------------------------------------------------------
     def acquire(self, timeout: float | None = None) -> Device:
-        """Lease a free, healthy device; wait up to ``timeout`` seconds (None: forever)."""
-        deadline = None if timeout is None else time.monotonic() + timeout
+        """Lease a free, healthy device. Wait while the pool is busy; fail only when no lease has ended
+        for ``timeout`` seconds (None: forever). A shard queued behind many others (more shards than
+        devices) is not failed for waiting its turn, only when the pool stops moving."""
         while True:
-            slot = self._take(deadline)
+            slot = self._take(timeout)
             try:
                 device = self._materialise(slot)
             except DeviceError as exc:  # could not connect: counts toward quarantine, try another
@@ -294,7 +296,8 @@ class DevicePool:
                     continue
             return device
 
-    def _take(self, deadline: float | None) -> _Slot:
+    def _take(self, timeout: float | None) -> _Slot:
+        asked = time.monotonic()
         with self._cond:
             while True:
                 if self._closed:
@@ -310,10 +313,12 @@ class DevicePool:
                     slot = min(free, key=lambda s: (s.suspect, s.failures, s.index))
                     slot.leased = True
                     return slot
-                remaining = None if deadline is None else deadline - time.monotonic()
+                since = max(asked, self._handed_back)
+                remaining = None if timeout is None else since + timeout - time.monotonic()
                 if remaining is not None and remaining <= 0:
                     raise NoDeviceAvailableError(
-                        f"pool {self.spec.text!r}: no device free within the lease timeout"
+                        f"pool {self.spec.text!r}: no device was handed back within the lease timeout "
+                        f"({timeout:g} s): every device is held"
                     )
                 self._cond.wait(remaining)
 
@@ -326,6 +331,7 @@ class DevicePool:
     def _release_slot(self, slot: _Slot, failed: BaseException | None) -> None:
         with self._cond:
             slot.leased = False
+            self._handed_back = time.monotonic()
             if failed is None:
                 slot.failures, slot.suspect = 0, False
             else:

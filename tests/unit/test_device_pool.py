@@ -213,3 +213,33 @@ def test_cli_devices_shows_three_healthy_sim_devices(tmp_path, monkeypatch):
     assert "3/3 healthy" in result.output and "devices-lab-1-sim-3" in result.output
     as_json = CliRunner().invoke(app, ["devices", "--devices", "sim:2", "--json"])
     assert as_json.exit_code == 0 and '"size": 2' in as_json.output
+
+
+def test_a_queue_that_moves_never_times_out_but_a_stuck_pool_does():
+    """More shards than devices: a lease waits its turn behind others (the timeout counts from the
+    last lease that ended), and fails only when every device stays held past the timeout."""
+    import threading
+
+    pool = DevicePool("sim:1")
+    first = pool.acquire(timeout=1)
+    got: list[str] = []
+    waiters = [
+        threading.Thread(target=lambda: got.append(pool.acquire(timeout=0.8).serial)) for _ in range(2)
+    ]
+    for w in waiters:
+        w.start()
+
+    def hand_on(device, hold: float) -> None:
+        time.sleep(hold)  # a shard at work
+        pool.release(device)
+
+    hand_on(first, 0.5)
+    deadline = time.monotonic() + 5
+    while len(got) < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    hand_on(first, 0.5)  # the first waiter's lease ends (one phone: the same device object)
+    for w in waiters:
+        w.join(5)
+    assert len(got) == 2  # the second waited ~1.0 s in all, past its 0.8 s timeout, and still got it
+    with pytest.raises(NoDeviceAvailableError, match="handed back within the lease timeout"):
+        pool.acquire(timeout=0.3)  # held by the second waiter, never released

@@ -30,7 +30,9 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     if config.getoption("--exhaustive"):
         return
-    skip = pytest.mark.skip(reason="exhaustive sweep case: run with `pytest --exhaustive` (docs/reliability.md)")
+    skip = pytest.mark.skip(
+        reason="exhaustive sweep case: run with `pytest --exhaustive` (docs/reliability.md)"
+    )
     for item in items:
         if "exhaustive" in item.keywords:
             item.add_marker(skip)

@@ -421,8 +421,11 @@ def status_bar(painter: _Painter, now: datetime, wifi: bool, battery: int) -> No
 
 # Encoded frames kept per process, by what they show (``content_key``): a revisited screen (the
 # strategies replaying one task, a walk back to a list, the stability wait's re-reads) is neither
-# drawn nor encoded again. ~200 KB a frame, so this bounds the cache near 100 MB.
-CACHE_FRAMES = 512
+# drawn nor encoded again. ~200 KB a frame. OFF (0) by default: in the whole test suite's process one
+# blob came to stand for 4 observations where a fresh process gives 1 — a sign that the key misses
+# something the painter reads — and a wrong screenshot is worse than a slow one. Until the key is
+# proven complete, set it > 0 only in benchmarks.
+CACHE_FRAMES = 0
 _cache: OrderedDict[bytes, bytes] = OrderedDict()
 _cache_lock = threading.Lock()
 
@@ -480,6 +483,8 @@ def draw(frame: Frame, now: datetime, *, wifi: bool = True, battery: int = 84) -
 
 def render_png(frame: Frame, now: datetime, *, wifi: bool = True, battery: int = 84) -> bytes:
     """The frame as PNG bytes: from the cache when a frame showing the same was encoded before."""
+    if CACHE_FRAMES <= 0:
+        return encode_png(draw(frame, now, wifi=wifi, battery=battery))
     key = content_key(frame, now, wifi, battery)
     with _cache_lock:
         png = _cache.get(key)

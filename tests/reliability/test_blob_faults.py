@@ -246,7 +246,9 @@ def test_a_blob_changed_on_disk_is_never_served_by_memory_export_or_report(clean
     store = store_for(d)
     cur = store.cursor()
     skipped = cur.execute("SELECT value FROM metrics WHERE stage = 'memory' AND name = 'skipped'").fetchone()
-    assert skipped == (1.0,)  # counted ...
+    # one blob may be the screenshot of several observations (a screen seen again: same bytes, one blob)
+    sharing = store.count("observations", "screenshot_sha = ?", [sha])
+    assert sharing >= 1 and skipped == (float(sharing),)  # every observation of the blob counted ...
     named = [r.getMessage() for r in caplog.records if sha in r.getMessage()]
     assert named and "BlobCorruptError" in named[0] and "left out" in named[0]  # ... and named in the log
     built = cur.execute(

@@ -387,8 +387,9 @@ def test_a_killed_run_leaves_its_shards_running_and_rerun_failed_takes_them(env,
             rows = store.cursor().execute("SELECT stage, status FROM shards").fetchall()
         assert {status for stage, status in rows if stage == "explore"} == {"done"}
         memory = [status for stage, status in rows if stage == "memory"]
-        # The shards it had started stay "running"; one it had not started yet stays "pending".
-        assert "running" in memory and set(memory) <= {"running", "pending"}, memory
+        # The shards it had started stay "running"; one it had not started yet stays "pending". Memory
+        # shards run on threads, so another shard's "done" may commit before the counted one: allowed.
+        assert "running" in memory and set(memory) <= {"running", "pending", "done"}, memory
         assert (
             zygote.run(killer_argv(None, tmp_path / "b.jsonl", config, data, RERUN_ARGS), tmp_path / "b") == 0
         )
@@ -399,7 +400,9 @@ def test_a_killed_run_leaves_its_shards_running_and_rerun_failed_takes_them(env,
                 r[0]
                 for r in store.cursor().execute("SELECT status FROM shards WHERE stage = 'memory'").fetchall()
             ]
-        assert after.count("done") == memory.count("running") and "running" not in after
+        assert (
+            after.count("done") == memory.count("running") + memory.count("done") and "running" not in after
+        )
     finally:
         zygote.close()
 

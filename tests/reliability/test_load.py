@@ -55,7 +55,7 @@ def _calls_under_429s(tmp_path, calls: int) -> None:
         assert client.stats.http_requests - client.stats.retries == calls + WARM_UP
         assert client.stats.retries >= rate_limited
         assert watch.rss_growth_mb < MAX_RSS_GROWTH_MB, watch.summary()
-        assert watch.peak_fds < MAX_FDS, watch.summary()
+        assert watch.peak_fds - watch.start_fds < MAX_FDS, watch.summary()
         # The map's own threads ended; litellm's and the server's stay at their steady size, give or take
         # a few lazily started ones (it ended at +5 in a long session); a leak grows with the 400 calls.
         assert watch.end_threads <= watch.start_threads + 16, watch.summary()
@@ -91,10 +91,11 @@ def _pipeline_on_many_devices(tmp_path, devices: int, apps: tuple[str, ...], rol
     assert load.counts["sessions"] == 2 * len(apps)
     assert load.accepted >= len(apps), "too few accepted tasks to load the pool"
     assert load.counts["trajectories"] == load.accepted
-    # The first pipeline in a process loads the embedding model (torch + MiniLM, ~700 MiB measured):
-    # so an absolute bound here, generous; a leak per device or per step would still cross it.
-    assert load.watch.peak_rss_mb < MAX_PIPELINE_RSS_MB, load.watch.summary()
-    assert load.watch.peak_fds < MAX_FDS, load.watch.summary()
+    # The first pipeline in a process loads the embedding model (torch + MiniLM, ~700 MiB measured), so
+    # a generous bound on growth; bounds relative to the start, since in the whole suite's process the
+    # earlier tests' memory and sockets are already there. A leak per device or step still crosses it.
+    assert load.watch.rss_growth_mb < MAX_PIPELINE_RSS_MB, load.watch.summary()
+    assert load.watch.peak_fds - load.watch.start_fds < MAX_FDS, load.watch.summary()
 
 
 @pytest.mark.prefect

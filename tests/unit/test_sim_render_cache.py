@@ -65,7 +65,8 @@ def test_the_png_writer_is_lossless_and_decodes_as_a_standard_png(frames, cold):
     assert _pixels(render.blank_png()).max() == 0
 
 
-def test_a_cached_frame_is_byte_identical_to_a_cold_render(frames, cold):
+def test_a_cached_frame_is_byte_identical_to_a_cold_render(frames, cold, monkeypatch):
+    monkeypatch.setattr(render, "CACHE_FRAMES", 512)  # off by default (sim/render.py says why)
     fresh = [png for _, _, png in cold]
     render.clear_cache()
     warm = [render.render_png(frame, now) for frame, now in frames]  # hits where a screen repeats

@@ -7,7 +7,6 @@ after ``rerun --failed`` the data dir equals a fault-free run's with the same se
 
 from __future__ import annotations
 
-import random
 import shutil
 from pathlib import Path
 from typing import Any
@@ -16,15 +15,10 @@ import pytest
 
 from flows.sharding import ShardsFailed
 from openmobile_core.config import Settings
-from openmobile_core.llm.offline.recipes import RecipeCtx, goal_of, recipes_for
-from openmobile_core.sim.apps import all_apps
-from openmobile_core.sim.phone import Phone
-from openmobile_core.store.records.producer import Producer
-from openmobile_core.store.records.tasks import TaskRecord
 from openmobile_core.store.runs import RunRepo
-from openmobile_core.store.tasks import TaskRepo, task_id
-from openmobile_core.synthesis.goals import validate_goal
+from openmobile_core.store.tasks import TaskRepo
 from tasks.runtime import close_all, pool_for, store_for
+from tests.fakes.planted import plant
 from tests.reliability.datadiff import diff_data_dirs
 
 pytestmark = [pytest.mark.prefect, pytest.mark.slow]
@@ -33,7 +27,6 @@ RUN, SEED = "faults", 11
 APP = "com.google.android.contacts"
 SESSIONS, STEPS = 2, 6
 ROLLOUT_APP, ROLLOUT_TASKS = "com.android.settings", 2
-PLANTER = Producer("offline", "offline:recipes", "task_synthesis", "1")
 
 # Each device fault as its knobs (devices.sim.*) and the error class its shard records when its
 # replays run out. Rates are per device call (disconnect) or per input (crash, ANR) or per read.
@@ -122,47 +115,13 @@ def explored(prefect_server, tmp_path_factory) -> Path:
 
 
 def plant_tasks(data_dir: Path, app: str = ROLLOUT_APP, count: int = ROLLOUT_TASKS) -> list[str]:
-    """Accepted tasks of ``app`` composed by the offline recipes, as the synthesis stage would write
-    them (goals validated on each task's initial phone): rollout's input without running explore,
-    memory and synthesis first (the faults of those stages are other cells)."""
+    """Rollout's input without running explore, memory and synthesis first (the faults of those
+    stages are other cells): ``count`` accepted tasks of ``app`` from the offline recipes."""
     store = store_for(data_dir)
     RunRepo(store).ensure_run(RUN, _config(data_dir), SEED)
-    label = {a.package: a.label for a in all_apps()}[app]
-    tasks: list[TaskRecord] = []
-    for i, recipe in enumerate(recipes_for(app)):
-        if len(tasks) == count:
-            break
-        seed = i % 3
-        phone = Phone(seed=seed)
-        draft = recipe.compose(
-            RecipeCtx(app, label, phone.app_state(app), phone.now().date(), random.Random(seed))
-        )
-        if draft is None:
-            continue
-        goal = validate_goal(goal_of(app, draft), app=app, seed=seed, phone=phone)
-        if goal.status != "valid":
-            continue
-        source = f"planted-{app}"
-        tasks.append(
-            TaskRecord(
-                id=task_id(RUN, "memory", source, len(tasks)),
-                run_id=RUN,
-                app=app,
-                strategy="memory",
-                source_screen_id=source,
-                index=len(tasks),
-                instruction=draft.task,
-                reasoning=draft.reasoning,
-                goal=goal,
-                seed=seed,
-                producer=PLANTER,
-                status="accepted",
-                source_id=source,
-            )
-        )
-    TaskRepo(store).write_source(RUN, app, "memory", f"planted-{app}", tasks, PLANTER)
-    assert len(tasks) == count
-    return [t.id for t in tasks]
+    ids = plant(TaskRepo(store), RUN, app, count)
+    assert len(ids) == count
+    return ids
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,6 @@ steps, a killed shard rerun to the same rows, and the offline expert refused on 
 from __future__ import annotations
 
 import dataclasses
-import random
 from pathlib import Path
 
 import pytest
@@ -14,25 +13,21 @@ from openmobile_core.config import ModelsConfig, RolloutConfig
 from openmobile_core.device.sim import SimDevice
 from openmobile_core.errors import ConfigError, DeviceDisconnectedError
 from openmobile_core.llm.client import ModelClient
-from openmobile_core.llm.offline.recipes import MODULES, RecipeCtx, goal_of, recipes_for
+from openmobile_core.llm.offline.recipes import MODULES
 from openmobile_core.rollout import stage as stage_module
 from openmobile_core.rollout.backends import EpisodeBackends, episode_backends
 from openmobile_core.rollout.stage import RolloutShardResult, episode_task, rollout_tasks
 from openmobile_core.rollout.strategies import Seats
 from openmobile_core.rollout.summary import format_table, strategy_table
 from openmobile_core.sim.apps import all_apps
-from openmobile_core.sim.phone import Phone
 from openmobile_core.store import Store
-from openmobile_core.store.records.producer import Producer
 from openmobile_core.store.records.rollout import TrajectoryRecord, trajectory_id
-from openmobile_core.store.records.tasks import TaskRecord
 from openmobile_core.store.rollout import TrajectoryRepo
-from openmobile_core.store.tasks import TaskRepo, task_id
-from openmobile_core.synthesis.goals import validate_goal
+from openmobile_core.store.tasks import TaskRepo
+from tests.fakes.planted import plant
 
 RUN = "r1"
 LABELS = {a.package: a.label for a in all_apps()}
-PLANTER = Producer("offline", "offline:recipes", "task_synthesis", "1")
 # The planner's node budget per search, the same for every strategy (so the comparison stays fair);
 # below the default to bound the test's time: a learner's detour costs a fresh search.
 BUDGET = 800
@@ -42,43 +37,7 @@ def plant_tasks(store: Store, per_app: int, apps=tuple(MODULES)) -> dict[str, li
     """Accepted tasks composed by the offline recipes (as the synthesis stage would), goals validated
     on the task's initial phone; ``per_app`` per app, one recipe each, seeds varied."""
     repo = TaskRepo(store)
-    out: dict[str, list[str]] = {}
-    for app in apps:
-        tasks: list[TaskRecord] = []
-        for i, recipe in enumerate(recipes_for(app)):
-            if len(tasks) == per_app:
-                break
-            seed = (7 * i) % 5
-            phone = Phone(seed=seed)
-            draft = recipe.compose(
-                RecipeCtx(app, LABELS[app], phone.app_state(app), phone.now().date(), random.Random(seed))
-            )
-            if draft is None:
-                continue
-            goal = validate_goal(goal_of(app, draft), app=app, seed=seed, phone=phone)
-            if goal.status != "valid":
-                continue
-            source = f"planted-{app}"
-            tasks.append(
-                TaskRecord(
-                    id=task_id(RUN, "memory", source, len(tasks)),
-                    run_id=RUN,
-                    app=app,
-                    strategy="memory",
-                    source_screen_id=source,
-                    index=len(tasks),
-                    instruction=draft.task,
-                    reasoning=draft.reasoning,
-                    goal=goal,
-                    seed=seed,
-                    producer=PLANTER,
-                    status="accepted",
-                    source_id=source,
-                )
-            )
-        repo.write_source(RUN, app, "memory", f"planted-{app}", tasks, PLANTER)
-        out[app] = [t.id for t in tasks]
-    return out
+    return {app: plant(repo, RUN, app, per_app, seed_of=lambda i: (7 * i) % 5) for app in apps}
 
 
 def roll(store, device, tasks: dict[str, list[str]], config: RolloutConfig, **kw) -> list[RolloutShardResult]:

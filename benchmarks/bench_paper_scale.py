@@ -202,9 +202,7 @@ def run_bench(args: argparse.Namespace, data_dir: Path) -> None:
                 "cap_per_app": b["tasks_per_app"],
                 "max_screens_per_app": b["screens_per_app"],
             },
-            # Every app's shards are submitted at once and queue for the pool's devices: a shard
-            # behind others waits longer than the default 600 s lease timeout at this size.
-            "orchestration": {"retry_delay": 0.0, "lease_timeout": 24 * 3600.0},
+            "orchestration": {"retry_delay": 0.0},
             **({"rollout": {"planner_budget": args.planner_budget}} if args.planner_budget else {}),
         }
     )
